@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "fit.hpp"
 #include "plot.hpp"
+#include "reliability.hpp"
 #include "soilpen/io.hpp"
 #include "table.hpp"
 
@@ -179,6 +180,43 @@ int main(int argc, char** argv) {
   table->add_flag("--no-cap", table_no_cap, "The rigid nose alone, no cap columns");
   add_format_option(table, table_args.format, {"text", "csv", "json", "md"});
 
+  // ---- reliability (src/cli/reliability.cpp) ----------------------------------------------
+  soilpen::cli::ReliabilityArgs rel_args;
+  CLI::App* reliability = app.add_subcommand(
+      "reliability",
+      "P(initiation) of the cap under the random inputs of an uncertainty spec: crude Monte "
+      "Carlo, FORM, importance sampling, subset simulation or Sobol indices; with field "
+      "evidence. Same numbers for any --threads (and MPI ranks).");
+  reliability
+      ->add_option("--spec", rel_args.spec_file,
+                   "Uncertainty spec TOML (default: <data>/uncertainty/trainer_default.toml)")
+      ->type_name("FILE");
+  reliability->add_option("--method", rel_args.method, "mc | form | is | subset | sobol")
+      ->capture_default_str();
+  reliability
+      ->add_option("--samples", rel_args.samples,
+                   "mc/is: sample limit (10000/2000); subset: per level (1000); sobol: N "
+                   "(500, N (d + 2) calls)")
+      ->type_name("N");
+  reliability
+      ->add_option("--target-cov", rel_args.target_cov,
+                   "mc/is: stop when the CoV of P_f is at most X (checked per batch)")
+      ->type_name("X");
+  reliability->add_option("--threads", rel_args.threads, "Worker threads")->capture_default_str();
+  reliability->add_option("--seed", rel_args.seed, "Philox key")->capture_default_str();
+  reliability
+      ->add_option("--evidence", rel_args.evidence, "Field record SUCCESSES/TRIALS, e.g. 100/100")
+      ->type_name("S/N");
+  reliability
+      ->add_option("--prior-weight", rel_args.prior_weight,
+                   "Pseudo-trials n0 of the model in the evidence prior")
+      ->capture_default_str();
+  reliability
+      ->add_option("--checkpoint", rel_args.checkpoint,
+                   "mc/is: save the tallies here after each batch; resume from it")
+      ->type_name("FILE");
+  add_format_option(reliability, rel_args.format, {"text", "json"});
+
   CLI::App* fit = app.add_subcommand(
       "fit",
       "Fit model constants and write a JSON provenance record to the project's fits/ folder. "
@@ -232,6 +270,8 @@ int main(int argc, char** argv) {
     } else if (table->parsed()) {
       table_args.use_cap = !table_no_cap;
       soilpen::cli::run_table(table_args, std::cout);
+    } else if (reliability->parsed()) {
+      soilpen::cli::run_reliability(rel_args, std::cout);
     } else if (law->parsed()) {
       law_args.format = soilpen::cli::parse_format(law_format, "--format");
       soilpen::cli::run_law(law_args, std::cout);

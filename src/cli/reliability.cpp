@@ -1,0 +1,459 @@
+// `soilpen reliability`: parses the options, runs the method of reliability.hpp on the cap
+// limit state of an uncertainty spec, prints text or JSON; checkpoints and a progress bar.
+#include "reliability.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "soilpen/io.hpp"
+#include "soilpen/reliability.hpp"
+#include "soilpen/uncertainty.hpp"
+
+namespace soilpen::cli {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+constexpr const char* kCheckpointFormat = "soilpen-reliability-checkpoint-1";
+
+/// A finite number, or null (an undefined CoV, an infinite bound).
+json finite_or_null(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+/// True when started by mpirun/mpiexec (OpenMPI, MPICH/PMI or PMIx environments).
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+struct Evidence {
+  std::uint64_t successes = 0, trials = 0;
+};
+
+Evidence parse_evidence(const std::string& text) {
+  const auto slash = text.find('/');
+  Evidence e;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    std::size_t used = 0;
+    const std::string s = text.substr(0, slash), n = text.substr(slash + 1);
+    if (s.empty() || n.empty() || s[0] == '-' || n[0] == '-') throw std::invalid_argument("");
+    e.successes = std::stoull(s, &used);
+    if (used != s.size()) throw std::invalid_argument("");
+    e.trials = std::stoull(n, &used);
+    if (used != n.size()) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    bad_option("--evidence", "SUCCESSES/TRIALS, e.g. 100/100", "'" + text + "'");
+  }
+  if (e.trials == 0 || e.successes > e.trials)
+    bad_option("--evidence", "0 <= successes <= trials and trials > 0", "'" + text + "'");
+  return e;
+}
+
+/// A progress line on stderr, redrawn in place; only when stderr is a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled), start_(Clock::now()) {}
+  ~ProgressBar() {
+    if (enabled_ && drawn_) std::fputs("\n", stderr);
+  }
+  void operator()(std::uint64_t done, std::uint64_t total, double estimate) {
+    if (!enabled_) return;
+    drawn_ = true;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (!started_) first_ = done, started_ = true;  // a resumed run starts past 0
+    const double rate = elapsed > 0 ? static_cast<double>(done - first_) / elapsed : 0;
+    std::string line;
+    if (total > 0) {
+      const double f = std::min(1.0, static_cast<double>(done) / static_cast<double>(total));
+      const int width = 24, full = static_cast<int>(f * width);
+      const double eta = rate > 0 ? static_cast<double>(total - std::min(done, total)) / rate : 0;
+      line = fmt::format("\r[{}{}] {}/{} samples  {:.0f}/s  ETA {:.0f} s  P_f {:.4g}   ",
+                         std::string(full, '#'), std::string(width - full, ' '), done, total, rate,
+                         eta, estimate);
+    } else {
+      line = fmt::format("\r{} model calls  {:.0f}/s  P_f {:.4g}   ", done, rate, estimate);
+    }
+    std::fputs(line.c_str(), stderr);
+    std::fflush(stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool enabled_, drawn_ = false, started_ = false;
+  Clock::time_point start_;
+  std::uint64_t first_ = 0;
+};
+
+json named_values(const CapLimitState& g, std::span<const double> u) {
+  json j = json::object();
+  for (const auto& [name, value] : g.named(g.physical(u))) j[name] = value;
+  return j;
+}
+
+json failures_json(const CapLimitState& g, const std::vector<SolverFailure>& failures) {
+  json list = json::array();
+  for (const SolverFailure& f : failures)
+    list.push_back({{"index", f.index}, {"inputs", named_values(g, f.u)}, {"message", f.message}});
+  return list;
+}
+
+std::vector<SolverFailure> failures_from_json(const json& list) {
+  std::vector<SolverFailure> out;
+  for (const json& f : list)
+    out.push_back({f.at("index").get<std::uint64_t>(), f.at("u").get<std::vector<double>>(),
+                   f.at("message").get<std::string>()});
+  return out;
+}
+
+json failures_to_checkpoint(const std::vector<SolverFailure>& failures) {
+  json list = json::array();
+  for (const SolverFailure& f : failures)
+    list.push_back({{"index", f.index}, {"u", f.u}, {"message", f.message}});
+  return list;
+}
+
+/// The checkpoint: what the run is (so that a different run cannot resume it) and its state.
+struct Checkpoint {
+  std::string file;
+  json identity;
+  std::optional<json> saved;  ///< the saved state, when resuming
+};
+
+Checkpoint open_checkpoint(const std::string& file, const json& identity) {
+  Checkpoint c{file, identity, std::nullopt};
+  if (file.empty()) return c;
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return c;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, 0, "", "a readable checkpoint file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(file, 0, "",
+                     std::string("a checkpoint written by soilpen (") + e.what() + ")");
+  }
+  if (!j.is_object() || j.value("format", "") != kCheckpointFormat || !j.contains("state"))
+    throw InputError(file, 0, "format", std::string("a checkpoint of format ") + kCheckpointFormat);
+  for (const auto& [key, value] : identity.items())
+    if (!j.contains(key) || j[key] != value)
+      throw InputError(
+          file, 0, key,
+          fmt::format("the same {} as this run ({}), to resume it", key, value.dump()));
+  c.saved = j["state"];
+  return c;
+}
+
+void save_checkpoint(const Checkpoint& c, const json& state) {
+  if (c.file.empty()) return;
+  json j = {{"format", kCheckpointFormat}};
+  for (const auto& [key, value] : c.identity.items()) j[key] = value;
+  j["state"] = state;
+  write_file_atomically(c.file, j.dump(1) + "\n");
+}
+
+void print_text(const json& j, std::ostream& out) {
+  for (const auto& [key, value] : j.items()) {
+    if (value.is_object() || value.is_array()) {
+      if (value.empty()) {
+        out << fmt::format("{:<22}  none\n", key);
+        continue;
+      }
+      out << key << ":\n";
+      if (value.is_array()) {
+        for (const json& item : value) out << "  " << item.dump() << "\n";
+      } else {
+        for (const auto& [k, v] : value.items())
+          out << fmt::format(
+              "  {:<24}  {}\n", k,
+              v.is_number_float() ? fmt::format("{:.6g}", v.get<double>()) : v.dump());
+      }
+    } else if (value.is_number_float()) {
+      out << fmt::format("{:<22}  {:.6g}\n", key, value.get<double>());
+    } else {
+      out << fmt::format("{:<22}  {}\n", key,
+                         value.is_string() ? value.get<std::string>() : value.dump());
+    }
+  }
+}
+
+}  // namespace
+
+void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
+  const std::string method = args.method;
+  if (method != "mc" && method != "form" && method != "is" && method != "subset" &&
+      method != "sobol")
+    bad_option("--method", "mc, form, is, subset or sobol", "'" + method + "'");
+  if (args.threads < 1 || args.threads > 1024)
+    bad_option("--threads", "a thread count in [1, 1024]", std::to_string(args.threads));
+  if (!(std::isfinite(args.target_cov) && args.target_cov >= 0))
+    bad_option("--target-cov", "a coefficient of variation >= 0",
+               fmt::format("{}", args.target_cov));
+  if (!(std::isfinite(args.prior_weight) && args.prior_weight >= 0))
+    bad_option("--prior-weight", "a weight >= 0 (pseudo-trials)",
+               fmt::format("{}", args.prior_weight));
+  if (!args.checkpoint.empty() && method != "mc" && method != "is")
+    bad_option("--checkpoint", "--method mc or is (the sampling methods)", method);
+  if (args.format != "text" && args.format != "json")
+    bad_option("--format", "text or json", "'" + args.format + "'");
+  std::optional<Evidence> evidence;
+  if (!args.evidence.empty()) evidence = parse_evidence(args.evidence);
+
+  const std::string spec_file =
+      args.spec_file.empty()
+          ? (default_data_dir() / "uncertainty" / "trainer_default.toml").string()
+          : args.spec_file;
+  const UncertaintySpec spec = read_uncertainty_spec(spec_file);
+  const CapLimitState model(spec);
+  const int d = spec.dimension();
+  const LimitStateFunction g = [&model](std::span<const double> u) { return model(u); };
+
+  std::unique_ptr<MpiSession> mpi;
+  std::unique_ptr<Evaluator> evaluator;
+  if (mpi_available() && launched_by_mpi()) {
+    mpi = std::make_unique<MpiSession>(nullptr, nullptr);
+    evaluator = make_mpi_evaluator(args.threads);
+  } else {
+    evaluator = std::make_unique<ThreadEvaluator>(args.threads);
+  }
+  const bool root = evaluator->is_root();
+  ProgressBar bar(root && ::isatty(2));
+  const ProgressFunction progress = [&bar](std::uint64_t done, std::uint64_t total, double p) {
+    bar(done, total, p);
+  };
+
+  json j;
+  j["method"] = method;
+  j["spec"] = spec_file;
+  j["spec_name"] = spec.name;
+  double p_failure = 0;
+  const json identity = {{"method", method},
+                         {"spec_sha256", sha256_file(spec_file)},
+                         {"seed", args.seed},
+                         {"dimension", d}};
+
+  if (method == "mc") {
+    MonteCarloOptions o;
+    o.seed = args.seed;
+    o.max_samples = args.samples ? args.samples : 10000;
+    o.target_cov = args.target_cov;
+    const Checkpoint cp = open_checkpoint(root ? args.checkpoint : "", identity);
+    std::optional<MonteCarloState> resume;
+    if (cp.saved) {
+      const json& s = *cp.saved;
+      resume = MonteCarloState{s.at("samples").get<std::uint64_t>(),
+                               s.at("failures").get<std::uint64_t>(),
+                               failures_from_json(s.at("solver_failures"))};
+    }
+    const auto on_batch = [&](const MonteCarloState& s) {
+      if (root)
+        save_checkpoint(cp, {{"samples", s.samples},
+                             {"failures", s.failures},
+                             {"solver_failures", failures_to_checkpoint(s.solver_failures)}});
+    };
+    // Under MPI only rank 0 read the checkpoint: the others must start from the same state.
+    if (evaluator->ranks() > 1 && !args.checkpoint.empty())
+      bad_option("--checkpoint", "a run without MPI ranks", "mpirun");
+    const MonteCarloResult r =
+        crude_monte_carlo(d, g, *evaluator, o, resume ? &*resume : nullptr, on_batch, progress);
+    p_failure = r.p_failure;
+    j["p_initiation"] = 1 - r.p_failure;
+    j["p_failure"] = r.p_failure;
+    j["ci_low"] = r.ci_low;
+    j["ci_high"] = r.ci_high;
+    j["confidence"] = o.confidence;
+    j["cov"] = finite_or_null(r.cov);
+    j["samples"] = r.state.samples;
+    j["failures"] = r.state.failures;
+    j["target_cov"] = args.target_cov;
+    j["reached_target_cov"] = r.reached_target_cov;
+    j["model_calls"] = r.model_calls;
+    j["resumed_from"] = resume ? resume->samples : 0;
+    j["solver_failure_count"] = r.state.solver_failures.size();
+    j["solver_failures"] = failures_json(model, r.state.solver_failures);
+  } else if (method == "form" || method == "is") {
+    const FormResult f = form(d, g, *evaluator);
+    json design = named_values(model, f.design_point), importance = json::object(),
+         alpha = json::object();
+    for (int k = 0; k < d; ++k) {
+      importance[to_string(spec.inputs[k].name)] = f.alpha[k] * f.alpha[k];
+      alpha[to_string(spec.inputs[k].name)] = f.alpha[k];
+    }
+    if (method == "form") {
+      p_failure = f.p_failure;
+      j["p_initiation"] = 1 - f.p_failure;
+      j["p_failure"] = f.p_failure;
+      j["ci_low"] = nullptr;  // FORM is an approximation, not an estimate with an interval
+      j["ci_high"] = nullptr;
+      j["cov"] = nullptr;
+    }
+    j["beta"] = f.beta;
+    j["form_p_failure"] = f.p_failure;
+    j["form_converged"] = f.converged;
+    j["form_iterations"] = f.iterations;
+    j["g_at_median_J"] = f.g_at_origin;
+    j["g_at_design_point_J"] = f.g_at_design_point;
+    j["design_point"] = design;
+    j["design_point_u"] = f.design_point;
+    j["importance"] = importance;
+    j["alpha"] = alpha;
+    std::uint64_t calls = f.model_calls;
+    std::vector<SolverFailure> failures;
+    if (method == "is") {
+      ImportanceOptions o;
+      o.seed = args.seed;
+      o.max_samples = args.samples ? args.samples : 2000;
+      o.target_cov = args.target_cov;
+      const Checkpoint cp = open_checkpoint(root ? args.checkpoint : "", identity);
+      if (evaluator->ranks() > 1 && !args.checkpoint.empty())
+        bad_option("--checkpoint", "a run without MPI ranks", "mpirun");
+      std::optional<ImportanceState> resume;
+      if (cp.saved) {
+        const json& s = *cp.saved;
+        resume =
+            ImportanceState{s.at("samples").get<std::uint64_t>(), s.at("hits").get<std::uint64_t>(),
+                            s.at("sum_w").get<double>(), s.at("sum_w2").get<double>(),
+                            failures_from_json(s.at("solver_failures"))};
+      }
+      const auto on_batch = [&](const ImportanceState& s) {
+        if (root)
+          save_checkpoint(cp, {{"samples", s.samples},
+                               {"hits", s.hits},
+                               {"sum_w", s.sum_w},
+                               {"sum_w2", s.sum_w2},
+                               {"solver_failures", failures_to_checkpoint(s.solver_failures)}});
+      };
+      const ImportanceResult r = importance_sampling(
+          d, g, *evaluator, f.design_point, o, resume ? &*resume : nullptr, on_batch, progress);
+      p_failure = r.p_failure;
+      j["p_initiation"] = 1 - r.p_failure;
+      j["p_failure"] = r.p_failure;
+      j["ci_low"] = r.ci_low;
+      j["ci_high"] = r.ci_high;
+      j["confidence"] = 0.95;
+      j["cov"] = finite_or_null(r.cov);
+      j["samples"] = r.state.samples;
+      j["hits"] = r.state.hits;
+      j["target_cov"] = args.target_cov;
+      j["reached_target_cov"] = r.reached_target_cov;
+      j["resumed_from"] = resume ? resume->samples : 0;
+      calls += r.model_calls;
+      failures = r.state.solver_failures;
+    }
+    j["model_calls"] = calls;
+    j["solver_failure_count"] = failures.size();
+    j["solver_failures"] = failures_json(model, failures);
+  } else if (method == "subset") {
+    SubsetOptions o;
+    o.seed = args.seed;
+    o.samples_per_level = args.samples ? args.samples : 1000;
+    if (!o.valid())
+      bad_option("--samples", "samples per level, a multiple of 10 (p0 = 0.1)",
+                 std::to_string(o.samples_per_level));
+    const SubsetResult r = subset_simulation(d, g, *evaluator, o, progress);
+    p_failure = r.p_failure;
+    j["p_initiation"] = 1 - r.p_failure;
+    j["p_failure"] = r.p_failure;
+    j["ci_low"] = r.ci_low;
+    j["ci_high"] = r.ci_high;
+    j["confidence"] = 0.95;
+    j["cov"] = finite_or_null(r.cov);
+    j["samples_per_level"] = o.samples_per_level;
+    j["reached_failure_domain"] = r.reached_failure_domain;
+    json levels = json::array();
+    for (const SubsetLevel& l : r.levels)
+      levels.push_back({{"threshold_J", l.threshold},
+                        {"conditional_probability", l.conditional_probability},
+                        {"cov", finite_or_null(l.cov)},
+                        {"acceptance_rate", l.acceptance_rate}});
+    j["levels"] = levels;
+    j["model_calls"] = r.model_calls;
+    j["solver_failure_count"] = r.solver_failures.size();
+    j["solver_failures"] = failures_json(model, r.solver_failures);
+  } else {  // sobol
+    SobolOptions o;
+    o.seed = args.seed;
+    o.samples = args.samples ? args.samples : 500;
+    if (!o.valid()) bad_option("--samples", "N >= 2", std::to_string(o.samples));
+    const SobolResult r = sobol_indices(d, g, *evaluator, o, progress);
+    json indices = json::object();
+    for (int k = 0; k < d; ++k)
+      indices[to_string(spec.inputs[k].name)] = {{"first", r.first[k]},
+                                                 {"first_se", r.first_se[k]},
+                                                 {"total", r.total[k]},
+                                                 {"total_se", r.total_se[k]}};
+    j["quantity"] = "margin_J";
+    j["margin_mean_J"] = r.mean;
+    j["margin_variance_J2"] = r.variance;
+    j["samples"] = o.samples;
+    j["sobol"] = indices;
+    j["model_calls"] = r.model_calls;
+    j["solver_failure_count"] = 0;
+    j["solver_failures"] = json::array();
+  }
+  j["seed"] = args.seed;
+  j["threads"] = args.threads;
+  j["ranks"] = evaluator->ranks();
+
+  if (evidence) {
+    if (method == "sobol") bad_option("--evidence", "a method that estimates P_f", "sobol");
+    EvidenceOptions eo;
+    eo.successes = evidence->successes;
+    eo.trials = evidence->trials;
+    eo.prior_weight = args.prior_weight;
+    const EvidenceResult e = combine_evidence(p_failure, eo);
+    j["evidence"] = {{"successes", e.successes},
+                     {"trials", e.trials},
+                     {"confidence", e.confidence},
+                     {"reliability_lower_bound", e.reliability_lower_bound},
+                     {"prior_weight", args.prior_weight},
+                     {"prior_a", e.prior_a},
+                     {"prior_b", e.prior_b},
+                     {"posterior_a", e.posterior_a},
+                     {"posterior_b", e.posterior_b},
+                     {"posterior_mean", e.posterior_mean},
+                     {"posterior_lower_bound", e.posterior_lower_bound},
+                     {"record_probability", e.record_probability},
+                     {"contradicts_model", e.contradicts_model}};
+  }
+  require_finite(j, "");
+  if (!root) return;
+  if (args.format == "json") {
+    out << j.dump(2) << "\n";
+  } else {
+    print_text(j, out);
+    if (evidence) {
+      const json& e = j["evidence"];
+      out << fmt::format(
+          "The record {}/{} {} the model (probability {:.3g} of a record at least this good "
+          "under P_f = {:.4g}).\n",
+          evidence->successes, evidence->trials,
+          e["contradicts_model"].get<bool>() ? "contradicts" : "is consistent with",
+          e["record_probability"].get<double>(), p_failure);
+    }
+  }
+}
+
+}  // namespace soilpen::cli

@@ -1,0 +1,141 @@
+// `soilpen reliability` end to end on the default trainer spec: identical numbers for 1 and
+// 2 threads, a run stopped midway and resumed from its checkpoint equal to an uninterrupted
+// one, crude Monte Carlo against importance sampling, the 100/100 evidence figures, and bad
+// specs and options with exit code 2. Sample counts are small (each sample is one cap solve).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace soilpen {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using test::describe;
+using test::run_cli;
+
+const std::string kSpec =
+    (fs::path(SOILPEN_SOURCE_DIR) / "data/uncertainty/trainer_default.toml").string();
+
+json run_json(std::vector<std::string> args) {
+  args.insert(args.begin(), "reliability");
+  args.insert(args.end(), {"--spec", kSpec, "--format", "json"});
+  const test::CliRun run = run_cli(args);
+  EXPECT_EQ(run.status, 0) << describe(run);
+  EXPECT_EQ(run.err, "") << "no progress bar when stderr is not a terminal";
+  return run.status == 0 ? json::parse(run.out) : json::object();
+}
+
+/// The numbers of a run, without what legitimately differs (threads, resume bookkeeping).
+json numbers(json j) {
+  for (const char* k : {"threads", "model_calls", "resumed_from"}) j.erase(k);
+  return j;
+}
+
+TEST(ReliabilityCli, OneAndTwoThreadsGiveIdenticalJson) {
+  for (const std::string method : {"mc", "is"}) {
+    const json one = run_json({"--method", method, "--samples", "160", "--threads", "1"});
+    const json two = run_json({"--method", method, "--samples", "160", "--threads", "2"});
+    ASSERT_TRUE(one.contains("p_failure")) << method;
+    EXPECT_EQ(numbers(one), numbers(two)) << method;
+    EXPECT_EQ(one["model_calls"], two["model_calls"]);
+    EXPECT_EQ(two["threads"], 2);
+    for (const char* key : {"p_initiation", "p_failure", "ci_low", "ci_high", "cov", "model_calls",
+                            "solver_failures", "seed", "threads"})
+      EXPECT_TRUE(one.contains(key)) << method << " lacks " << key;
+  }
+}
+
+TEST(ReliabilityCli, ResumedFromCheckpointEqualsUninterrupted) {
+  const test::TempDir dir;
+  for (const std::string method : {"mc", "is"}) {
+    const std::string cp = (dir.path() / (method + ".json")).string();
+    const json whole = run_json({"--method", method, "--samples", "200", "--seed", "7"});
+    // Stopped at 80 samples (a sample limit midway), then resumed to 200.
+    const json first =
+        run_json({"--method", method, "--samples", "80", "--seed", "7", "--checkpoint", cp});
+    ASSERT_TRUE(fs::exists(cp));
+    EXPECT_EQ(first["samples"], 80);
+    const json resumed =
+        run_json({"--method", method, "--samples", "200", "--seed", "7", "--checkpoint", cp});
+    EXPECT_EQ(resumed["resumed_from"], 80) << method;
+    EXPECT_EQ(numbers(resumed), numbers(whole)) << method;
+    // A checkpoint of another run is refused, naming the differing key.
+    const test::CliRun other = run_cli({"reliability", "--spec", kSpec, "--method", method,
+                                        "--samples", "200", "--seed", "8", "--checkpoint", cp});
+    EXPECT_EQ(other.status, 2) << describe(other);
+    EXPECT_NE(other.err.find(cp), std::string::npos) << other.err;
+    EXPECT_NE(other.err.find("seed"), std::string::npos) << other.err;
+  }
+}
+
+TEST(ReliabilityCli, CrudeMonteCarloAgreesWithImportanceSampling) {
+  // The default spec (35 m/s) has P_f of order 0.4: both sampling methods apply. Agreement
+  // within 3 combined standard errors. (FORM is not expected to agree here: the cap energy
+  // has a plateau where the crush stops in a zone, so g is far from linear.)
+  const json mc = run_json({"--method", "mc", "--samples", "600", "--threads", "2"});
+  const json is = run_json({"--method", "is", "--samples", "400", "--threads", "2"});
+  const double pm = mc["p_failure"], pi = is["p_failure"];
+  const double sm = pm * mc["cov"].get<double>(), si = pi * is["cov"].get<double>();
+  EXPECT_NEAR(pm, pi, 3 * std::hypot(sm, si));
+  EXPECT_GT(pm, 0.05);
+  EXPECT_LT(pm, 0.95);
+}
+
+TEST(ReliabilityCli, EvidenceFiguresOfTheHundredOfHundredRecord) {
+  const json j = run_json({"--method", "form", "--evidence", "100/100", "--prior-weight", "0"});
+  ASSERT_TRUE(j.contains("evidence"));
+  const json& e = j["evidence"];
+  EXPECT_NEAR(e["reliability_lower_bound"].get<double>(), 0.97049, 5e-6);
+  EXPECT_NEAR(e["posterior_lower_bound"].get<double>(), 0.97077, 5e-6);  // Beta(101, 1)
+  const double pf = j["p_failure"];
+  EXPECT_NEAR(e["record_probability"].get<double>(), std::pow(1 - pf, 100), 1e-12);
+  EXPECT_EQ(e["contradicts_model"], std::pow(1 - pf, 100) < 0.05);
+  ASSERT_TRUE(j.contains("beta"));
+  ASSERT_TRUE(j.contains("design_point"));
+  ASSERT_TRUE(j.contains("importance"));
+  double sum = 0;
+  for (const auto& [k, v] : j["importance"].items()) sum += v.get<double>();
+  EXPECT_NEAR(sum, 1.0, 1e-12);  // squared direction cosines
+}
+
+TEST(ReliabilityCli, BadSpecsAndOptionsExitTwoNamingFileAndKey) {
+  const std::string text = test::slurp(kSpec);
+  const test::TempDir dir;
+  struct Case {
+    std::string from, to, key;
+  };
+  const std::vector<Case> cases = {
+      {"[input.friction_soil]", "[input.soil_friction]", "input.soil_friction"},
+      {"sd = 0.03", "sd = -0.03", "input.zone_thickness_scale.sd"},
+      {"lower = 0.10\nupper = 0.20", "lower = 0.20\nupper = 0.10", "input.friction_body_cap.upper"},
+  };
+  for (const Case& c : cases) {
+    const fs::path file = dir.path() / "trainer.toml";
+    test::spit(file, test::replace(text, c.from, c.to));
+    const test::CliRun run = run_cli({"reliability", "--spec", file.string(), "--method", "form"});
+    EXPECT_EQ(run.status, 2) << describe(run);
+    EXPECT_NE(run.err.find(file.string()), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find(c.key), std::string::npos) << run.err;
+  }
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--method", "mcmc"},
+                                              {"--evidence", "101/100"},
+                                              {"--evidence", "all"},
+                                              {"--threads", "0"},
+                                              {"--method", "form", "--checkpoint", "x"}}) {
+    std::vector<std::string> args{"reliability", "--spec", kSpec};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const test::CliRun run = run_cli(args);
+    EXPECT_EQ(run.status, 2) << describe(run);
+    EXPECT_NE(run.err.find(bad.front()), std::string::npos) << run.err;
+  }
+}
+
+}  // namespace
+}  // namespace soilpen
