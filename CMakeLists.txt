@@ -10,6 +10,7 @@ endif()
 
 option(SOILPEN_BUILD_TESTS "Build the test suite" ON)
 option(SOILPEN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SOILPEN_WITH_MPI "soilpen reliability splits its samples over MPI ranks (OpenMPI)" OFF)
 
 find_package(SUNDIALS REQUIRED COMPONENTS cvode arkode nvecserial)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -33,6 +34,12 @@ target_link_libraries(soilpen_core
   PUBLIC SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
          Eigen3::Eigen NLopt::nlopt GSL::gsl tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json fmt::fmt)
+
+if(SOILPEN_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(soilpen_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(soilpen_core PRIVATE SOILPEN_WITH_MPI)
+endif()
 
 file(GLOB SOILPEN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(soilpen ${SOILPEN_CLI_SOURCES})
