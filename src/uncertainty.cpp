@@ -439,7 +439,27 @@ PhysicalInputs CapLimitState::physical(std::span<const double> u) const {
   PhysicalInputs x = nominal_;
   for (std::size_t i = 0; i < u.size(); ++i)
     x[spec_.inputs[i].name] = spec_.inputs[i].distribution.from_standard_normal(u[i]);
+  x[InputName::impact_velocity_mps] += velocity_offset_;
+  if (angle_offset_ != 0)
+    x[InputName::impact_angle_deg] = std::min(90.0, x[InputName::impact_angle_deg] + angle_offset_);
+  x[InputName::soil_density_kg_m3] += density_offset_;
   return x;
+}
+
+CapLimitState CapLimitState::recentred(const ImpactConditions& impact, double density_kg_m3) const {
+  CapLimitState c = *this;
+  c.nominal_[InputName::impact_velocity_mps] = impact.velocity_mps;
+  c.nominal_[InputName::impact_angle_deg] = impact.angle_deg;
+  c.nominal_[InputName::soil_density_kg_m3] = density_kg_m3;
+  c.velocity_offset_ = c.angle_offset_ = c.density_offset_ = 0;
+  for (const RandomInput& in : spec_.inputs) {
+    const double median = in.distribution.median();
+    if (in.name == InputName::impact_velocity_mps)
+      c.velocity_offset_ = impact.velocity_mps - median;
+    if (in.name == InputName::impact_angle_deg) c.angle_offset_ = impact.angle_deg - median;
+    if (in.name == InputName::soil_density_kg_m3) c.density_offset_ = density_kg_m3 - median;
+  }
+  return c;
 }
 
 double CapLimitState::margin(const PhysicalInputs& x) const {

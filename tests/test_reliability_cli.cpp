@@ -137,5 +137,28 @@ TEST(ReliabilityCli, BadSpecsAndOptionsExitTwoNamingFileAndKey) {
   }
 }
 
+TEST(ReliabilityCli, TableWithSpecAddsTheInitiationProbability) {
+  const test::CliRun run = run_cli({"table", "--spec", kSpec, "--angles", "80", "--spec-samples",
+                                    "60", "--threads", "2", "--format", "json"});
+  ASSERT_EQ(run.status, 0) << describe(run);
+  const json rows = json::parse(run.out);
+  ASSERT_EQ(rows.size(), 4u);  // four charges at one angle
+  for (const json& r : rows) {
+    const double p = r["p_initiation"];
+    EXPECT_LE(r["p_initiation_ci_low"].get<double>(), p);
+    EXPECT_GE(r["p_initiation_ci_high"].get<double>(), p);
+    EXPECT_EQ(r["spec_samples"], 60);
+  }
+  // The 35 m/s charge sits at the calibrated threshold: P(initiation) well inside (0, 1).
+  // From 45 m/s the margin is ~6 J, about 7 standard deviations: every sample initiates.
+  EXPECT_GT(rows[0]["p_initiation"].get<double>(), 0.2);
+  EXPECT_LT(rows[0]["p_initiation"].get<double>(), 0.95);
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(rows[i]["p_initiation"].get<double>(), 1.0) << i;
+  const test::CliRun csv = run_cli(
+      {"table", "--spec", kSpec, "--angles", "80", "--spec-samples", "20", "--format", "csv"});
+  ASSERT_EQ(csv.status, 0) << describe(csv);
+  EXPECT_NE(csv.out.substr(0, csv.out.find('\n')).find(",p_initiation"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace soilpen

@@ -150,12 +150,19 @@ class CapLimitState {
   /// Random inputs as (name, value) pairs of x, for reports.
   std::vector<std::pair<std::string, double>> named(const PhysicalInputs& x) const;
 
+  /// The same limit state about other impact conditions and soil density (a table row):
+  /// the spec's scatter of impact velocity, angle and density moved to centre on these
+  /// values (x -> x - median + value; a shifted angle is capped at 90 deg), their nominal
+  /// values replaced when they are not random.
+  CapLimitState recentred(const ImpactConditions& impact, double density_kg_m3) const;
+
  private:
   UncertaintySpec spec_;
   Imitator imitator_;
   ResistanceLaw law_;
   TrajectoryOptions options_;
   PhysicalInputs nominal_{};
+  double velocity_offset_ = 0, angle_offset_ = 0, density_offset_ = 0;
 };
 
 }  // namespace soilpen

@@ -176,6 +176,14 @@ int main(int argc, char** argv) {
                    "Height of the ground at the target relative to the muzzle, m")
       ->capture_default_str()
       ->type_name("H");
+  table
+      ->add_option("--spec", table_args.spec_file,
+                   "Uncertainty spec: adds P(initiation) per row (crude Monte Carlo)")
+      ->type_name("FILE");
+  table->add_option("--spec-samples", table_args.spec_samples, "Samples per row for --spec")
+      ->capture_default_str();
+  table->add_option("--seed", table_args.seed, "Philox key for --spec")->capture_default_str();
+  table->add_option("--threads", table_args.threads, "Threads for --spec")->capture_default_str();
   bool table_no_cap = false;
   table->add_flag("--no-cap", table_no_cap, "The rigid nose alone, no cap columns");
   add_format_option(table, table_args.format, {"text", "csv", "json", "md"});

@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "soilpen/io.hpp"
+#include "soilpen/reliability.hpp"
 #include "soilpen/table.hpp"
+#include "soilpen/uncertainty.hpp"
 
 namespace soilpen::cli {
 
@@ -79,8 +81,45 @@ std::string cell(const json& r, const std::string& key) {
   if (key == "peak_force_filtered_N") return fmt::format("{:.2f}", x / 1000);
   if (key == "depth_m" || key == "path_m" || key == "flight_time_s")
     return fmt::format("{:.4f}", x);
-  if (key == "cap_energy_J" || key == "margin_J") return fmt::format("{:.3f}", x);
+  if (key == "cap_energy_J" || key == "margin_J" || key == "p_initiation")
+    return fmt::format("{:.3f}", x);
   return fmt::format("{:.2f}", x);
+}
+
+// P(initiation) per row: crude Monte Carlo of the cap limit state with the spec's scatter
+// centred on the row's impact velocity, angle and soil density; the soil law and imitator
+// are the row's (the spec's soil and imitator files are not used here).
+void add_initiation_probability(const TableArgs& args, const Imitator& imitator,
+                                const std::vector<Soil>& soils, const std::vector<TableRow>& rows,
+                                json& records, std::vector<Column>& columns) {
+  if (!args.use_cap) throw std::invalid_argument("--spec: needs the cap (drop --no-cap)");
+  if (args.spec_samples < 1)
+    throw std::invalid_argument("--spec-samples: expected a sample count >= 1");
+  if (args.threads < 1) throw std::invalid_argument("--threads: expected >= 1");
+  const UncertaintySpec spec = read_uncertainty_spec(args.spec_file);
+  const ThreadEvaluator evaluator(args.threads);
+  MonteCarloOptions mc;
+  mc.seed = args.seed;
+  mc.max_samples = args.spec_samples;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const TableRow& row = rows[i];
+    const Soil* soil = nullptr;
+    for (const Soil& s : soils)
+      if (s.source == row.soil_file && s.name == row.soil) soil = &s;
+    const ResistanceLaw& law = cached_soil_law(*soil).law;
+    const CapLimitState g =
+        CapLimitState(spec, imitator, law)
+            .recentred({row.flight.impact_velocity_mps, row.flight.impact_angle_deg},
+                       law.density_kg_m3);
+    const MonteCarloResult r = crude_monte_carlo(
+        g.dimension(), [&g](std::span<const double> u) { return g(u); }, evaluator, mc);
+    records[i]["p_initiation"] = 1 - r.p_failure;
+    records[i]["p_initiation_ci_low"] = 1 - r.ci_high;
+    records[i]["p_initiation_ci_high"] = 1 - r.ci_low;
+    records[i]["spec_samples"] = r.state.samples;
+    records[i]["spec_solver_failures"] = r.state.solver_failures.size();
+  }
+  columns.push_back({"P(init)", "p_initiation"});
 }
 
 }  // namespace
@@ -115,17 +154,20 @@ void run_table(const TableArgs& args, std::ostream& out) {
   const std::vector<TableRow> rows = charge_angle_table(soils, imitator, charges, options);
   json records = json::array();
   for (const TableRow& row : rows) records.push_back(row_json(row));
+  std::vector<Column> columns = kColumns;
+  if (!args.spec_file.empty())
+    add_initiation_probability(args, imitator, soils, rows, records, columns);
 
   if (args.format == "json") {
     out << records.dump(2) << "\n";
     return;
   }
   if (args.format == "csv") {
-    for (std::size_t j = 0; j < kColumns.size(); ++j) out << (j ? "," : "") << kColumns[j].key;
+    for (std::size_t j = 0; j < columns.size(); ++j) out << (j ? "," : "") << columns[j].key;
     out << "\n";
     for (const json& r : records) {
-      for (std::size_t j = 0; j < kColumns.size(); ++j) {
-        const json& v = r.at(kColumns[j].key);
+      for (std::size_t j = 0; j < columns.size(); ++j) {
+        const json& v = r.at(columns[j].key);
         out << (j ? "," : "");
         if (v.is_string())
           out << '"' << v.get<std::string>() << '"';
@@ -142,13 +184,12 @@ void run_table(const TableArgs& args, std::ostream& out) {
   }
   // Text and Markdown: aligned columns, units in the header.
   std::vector<std::vector<std::string>> cells;
-  std::vector<std::size_t> width(kColumns.size());
-  for (std::size_t j = 0; j < kColumns.size(); ++j)
-    width[j] = std::string(kColumns[j].header).size();
+  std::vector<std::size_t> width(columns.size());
+  for (std::size_t j = 0; j < columns.size(); ++j) width[j] = std::string(columns[j].header).size();
   for (const json& r : records) {
     std::vector<std::string> line;
-    for (std::size_t j = 0; j < kColumns.size(); ++j) {
-      line.push_back(cell(r, kColumns[j].key));
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      line.push_back(cell(r, columns[j].key));
       width[j] = std::max(width[j], line.back().size());
     }
     cells.push_back(std::move(line));
@@ -166,11 +207,11 @@ void run_table(const TableArgs& args, std::ostream& out) {
     out << "\n";
   };
   std::vector<std::string> header;
-  for (const Column& c : kColumns) header.push_back(c.header);
+  for (const Column& c : columns) header.push_back(c.header);
   print_line(header);
   if (md) {
     out << "|";
-    for (std::size_t j = 0; j < kColumns.size(); ++j)
+    for (std::size_t j = 0; j < columns.size(); ++j)
       out << (j < 2 ? ":" : "") << std::string(width[j] + 1, '-') << (j < 2 ? "" : ":") << "|";
     out << "\n";
   } else {
@@ -182,6 +223,9 @@ void run_table(const TableArgs& args, std::ostream& out) {
   if (!md)
     out << fmt::format("imitator {}, charges {}, target height {} m{}\n", imitator_file,
                        charges_file, args.target_height_m, args.use_cap ? "" : ", no cap");
+  if (!md && !args.spec_file.empty())
+    out << fmt::format("P(init): crude Monte Carlo, {} samples per row, seed {}, spec {}\n",
+                       args.spec_samples, args.seed, args.spec_file);
 }
 
 }  // namespace soilpen::cli

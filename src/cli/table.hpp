@@ -1,6 +1,7 @@
 // `soilpen table`: the charge x firing-angle (x soil) table.
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -15,6 +16,12 @@ struct TableArgs {
   double target_height_m = 0;
   bool use_cap = true;
   std::string format = "text";  ///< text | csv | json | md
+  /// Uncertainty spec: adds P(initiation) per row by crude Monte Carlo (reliability.hpp)
+  /// with the spec's scatter centred on the row's impact and soil density.
+  std::string spec_file;
+  std::uint64_t spec_samples = 200;
+  std::uint64_t seed = 1;
+  int threads = 1;
 };
 
 void run_table(const TableArgs& args, std::ostream& out);
