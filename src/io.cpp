@@ -735,7 +735,8 @@ Imitator read_imitator(const fs::path& path) {
   const toml::table root_table = parse_toml(path);
   const TableReader root(path.string(), root_table, "");
   root.reject_unknown_keys(
-      {"name", "mass_kg", "diameter_mm", "length_mm", "friction_soil", "nose", "cap", "drag"});
+      {"name", "mass_kg", "diameter_mm", "length_mm", "friction_soil", "centre_of_mass_from_tip_mm",
+       "pitch_inertia_kg_m2", "nose", "cap", "drag"});
 
   Imitator imitator;
   imitator.source = path.string();
@@ -746,6 +747,18 @@ Imitator read_imitator(const fs::path& path) {
   imitator.length_m = root.number("length_mm", "a finite number > 0 in mm", positive, kMm);
   imitator.friction_soil = root.number("friction_soil", "a finite number 0 <= mu < 1",
                                        [](double v) { return v >= 0 && v < 1; });
+  // Optional mass properties for the planar model (omitted: a uniform solid, planar.hpp).
+  const double length_mm = imitator.length_m / kMm;
+  if (root.find("centre_of_mass_from_tip_mm") != nullptr) {
+    imitator.centre_of_mass_from_tip_m = root.number(
+        "centre_of_mass_from_tip_mm",
+        fmt::format("a finite number in mm, 0 < value < length_mm = {:g}", length_mm),
+        [length_mm](double v) { return v > 0 && v < length_mm; }, kMm);
+  }
+  if (root.find("pitch_inertia_kg_m2") != nullptr) {
+    imitator.pitch_inertia_kg_m2 =
+        root.number("pitch_inertia_kg_m2", "a finite number > 0 in kg m^2", positive);
+  }
 
   const TableReader nose = root.sub("nose");
   const std::string shapes = "one of ogive, cone, hemisphere, flat, tabulated";

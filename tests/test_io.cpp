@@ -587,6 +587,37 @@ TEST_F(IoTest, ImitatorDragReadAlongsideCap) {
   EXPECT_TRUE(im.drag.has_value());
 }
 
+// The optional mass properties for the planar model: absent by default (derived there),
+// read in SI when given, out of range rejected with file, line and key.
+TEST_F(IoTest, ImitatorMassPropertiesOptional) {
+  const soilpen::Imitator plain = soilpen::read_imitator(kCapFixtureToml);
+  EXPECT_FALSE(plain.centre_of_mass_from_tip_m.has_value());
+  EXPECT_FALSE(plain.pitch_inertia_kg_m2.has_value());
+
+  const std::string base = slurp(kCapFixtureToml);
+  const std::string given = replace(base, "friction_soil = 0.4",
+                                    "friction_soil = 0.4\ncentre_of_mass_from_tip_mm = 150\n"
+                                    "pitch_inertia_kg_m2 = 0.031");
+  const soilpen::Imitator im = soilpen::read_imitator(write("mp.toml", given));
+  ASSERT_TRUE(im.centre_of_mass_from_tip_m.has_value());
+  ASSERT_TRUE(im.pitch_inertia_kg_m2.has_value());
+  EXPECT_DOUBLE_EQ(*im.centre_of_mass_from_tip_m, 0.150);
+  EXPECT_DOUBLE_EQ(*im.pitch_inertia_kg_m2, 0.031);
+
+  const std::string beyond =
+      replace(base, "friction_soil = 0.4", "friction_soil = 0.4\ncentre_of_mass_from_tip_mm = 400");
+  const fs::path f1 = write("beyond.toml", beyond);
+  expect_input_error([&] { soilpen::read_imitator(f1); },
+                     {at_line(f1, line_of(beyond, "centre_of_mass_from_tip_mm")),
+                      "centre_of_mass_from_tip_mm", "length_mm = 330", "got 400"});
+  const std::string negative =
+      replace(base, "friction_soil = 0.4", "friction_soil = 0.4\npitch_inertia_kg_m2 = -0.1");
+  const fs::path f2 = write("negative.toml", negative);
+  expect_input_error([&] { soilpen::read_imitator(f2); },
+                     {at_line(f2, line_of(negative, "pitch_inertia_kg_m2")),
+                      "pitch_inertia_kg_m2", "> 0 in kg m^2", "got -0.1"});
+}
+
 // ---------------------------------------------------------------------------------------
 // Imitator [cap] table
 // ---------------------------------------------------------------------------------------

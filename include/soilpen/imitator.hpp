@@ -38,6 +38,9 @@ struct Imitator {
   double length_m = 0.33;
   NoseProfile nose;
   double friction_soil = 0.4;    ///< Coulomb friction nose/body - soil
+  /// Mass properties for the planar model (planar.hpp); empty: derived for a uniform solid.
+  std::optional<double> centre_of_mass_from_tip_m;
+  std::optional<double> pitch_inertia_kg_m2;  ///< about the transverse axis through G
   std::optional<CapSpec> cap;    ///< the detonator cap at the tip ([cap] table), if any
   std::optional<DragSpec> drag;  ///< aerodynamic drag ([drag] table), for the ballistics
 };

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "planar.hpp"
 #include "plot.hpp"
 #include "soilpen/cavity_expansion.hpp"
 #include "soilpen/hydrostat.hpp"
@@ -343,6 +344,12 @@ void run_simulate(const SimulateArgs& args, std::ostream& out) {
 
 void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string& plot_file) {
   validate_simulate(args);
+  if (args.model == "planar") {
+    if (!plot_file.empty()) bad_option("--plot", "no --plot with --model planar", plot_file);
+    run_simulate_planar(args, out);
+    return;
+  }
+  if (args.model != "1d") bad_option("--model", "1d or planar", args.model);
   // Extension, gnuplot and folder are checked before anything is solved.
   const std::optional<PlotTarget> plot =
       plot_file.empty() ? std::nullopt : std::optional<PlotTarget>(prepare_plot(plot_file));

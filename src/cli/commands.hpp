@@ -25,6 +25,7 @@ struct SimulateArgs {
   double t_max_s = 0.020;
   std::string history_file;  ///< empty: no history
   bool use_cap = true;       ///< false (--no-cap): ignore the imitator's [cap] table
+  std::string model = "1d";  ///< "1d" or "planar" (cli/planar.hpp; no cap, no --plot)
   Format format = Format::text;
   std::string command_line;  ///< for the provenance line of the history CSV
 };

@@ -97,7 +97,8 @@ int main(int argc, char** argv) {
   CLI::App* simulate = app.add_subcommand(
       "simulate",
       "Penetration of the imitator into soil at given impact velocities and angle (1-D "
-      "baseline): depth, path, time, forces, energy balance.");
+      "baseline, or the planar 3-DOF model with --model planar): depth, path, time, forces, "
+      "energy balance.");
   simulate
       ->add_option("--velocity", sim_args.velocities_mps,
                    "Impact velocity in m/s (> 0); a comma-separated list solves each")
@@ -137,6 +138,12 @@ int main(int argc, char** argv) {
                      "Ignore the imitator's detonator cap ([cap] table): the rigid nose alone, "
                      "no cap outputs");
   add_format_option(simulate, sim_format, {"text", "json"});
+  simulate
+      ->add_option("--model", sim_args.model,
+                   "1d: the straight-path baseline; planar: 3-DOF (x, z, pitch) with the free "
+                   "surface, lift, pitching, broaching (the cap is not modelled there; no --plot)")
+      ->check(CLI::IsMember({"1d", "planar"}))
+      ->capture_default_str();
 
   // ---- law -------------------------------------------------------------------------------
   soilpen::cli::LawArgs law_args;
