@@ -734,9 +734,9 @@ Soil read_soil(const fs::path& path) {
 Imitator read_imitator(const fs::path& path) {
   const toml::table root_table = parse_toml(path);
   const TableReader root(path.string(), root_table, "");
-  root.reject_unknown_keys(
-      {"name", "mass_kg", "diameter_mm", "length_mm", "friction_soil", "centre_of_mass_from_tip_mm",
-       "pitch_inertia_kg_m2", "nose", "cap", "drag"});
+  root.reject_unknown_keys({"name", "mass_kg", "diameter_mm", "length_mm", "friction_soil",
+                            "centre_of_mass_from_tip_mm", "pitch_inertia_kg_m2", "nose", "cap",
+                            "drag"});
 
   Imitator imitator;
   imitator.source = path.string();

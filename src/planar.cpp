@@ -70,7 +70,8 @@ GaussRule gauss_rule(int n) {
     double x = 0, wi = 0;
     gsl_integration_glfixed_point(-1, 1, static_cast<std::size_t>(i), &x, &wi, table.get());
     for (int j = 0; j < n; ++j)
-      if (std::abs(rule.x[static_cast<std::size_t>(j)] - x) < 1e-14) w[static_cast<std::size_t>(j)] = wi;
+      if (std::abs(rule.x[static_cast<std::size_t>(j)] - x) < 1e-14)
+        w[static_cast<std::size_t>(j)] = wi;
   }
   rule.w = w;
   return rule;
@@ -188,16 +189,14 @@ class LoadIntegrator {
         inv_onset_(1 / options.static_onset_speed_mps),
         inv_slip_(1 / options.friction_slip_speed_mps),
         rings_(gauss_rule(options.rings)) {
-    const GaussRule psi = gauss_rule(options.sectors);
-    // Nodes on [0, pi]: psi = pi/2 (1 + x). Mirror pairs get cosines of exactly opposite sign
-    // and the same weight; the factor 2 counts the half psi in [-pi, 0].
-    const int n = options.sectors;
-    for (int i = 0; i < n / 2; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      // (pi/2) w per node on [0, pi], times 2 for the mirror half psi in [-pi, 0]: pi w.
-      pairs_.push_back({std::cos(0.5 * kPi * (1 + psi.x[k])), kPi * psi.w[k]});
-    }
-    if (n % 2 == 1) middle_weight_ = kPi * psi.w[static_cast<std::size_t>(n / 2)];
+    // Sectors: Gauss-Legendre on [0, pi/2] (psi = pi/4 (1 + x)), mirrored to [pi/2, pi] by
+    // psi -> pi - psi, i.e. c -> -c exactly, with the same weight. The split at psi = pi/2
+    // puts a node-free boundary where the body's rings change from loaded to unloaded
+    // (vn = (lateral speed) cos(psi) changes sign at cos(psi) = 0 whatever the motion), so
+    // each half is smooth there. Weight (pi/4) w, times 2 for the half psi in [-pi, 0].
+    const GaussRule psi = gauss_rule(options.sectors / 2);
+    for (std::size_t k = 0; k < psi.x.size(); ++k)
+      pairs_.push_back({std::cos(0.25 * kPi * (1 + psi.x[k])), 0.5 * kPi * psi.w[k]});
   }
 
   Sums integrate(const Motion& m) const {
@@ -207,7 +206,6 @@ class LoadIntegrator {
       pair.add(sector(m, -c, weight));
       total.add(pair);
     }
-    if (middle_weight_ > 0) total.add(sector(m, 0.0, middle_weight_));
     return total;
   }
 
@@ -216,8 +214,7 @@ class LoadIntegrator {
   const ResistanceLaw& law_;
   double mu_, v_onset_, v_slip_, inv_onset_, inv_slip_;
   GaussRule rings_;
-  std::vector<std::pair<double, double>> pairs_;  // (cos psi, weight)
-  double middle_weight_ = 0;
+  std::vector<std::pair<double, double>> pairs_;  // (cos psi, weight), psi in (0, pi/2)
 
   struct Point {
     double s, r, sin_b, cos_b, da;  // da: dA per unit parameter and unit psi
@@ -253,12 +250,11 @@ class LoadIntegrator {
       loaded.clear();
       if (g.kind == Segment::arc) {
         const double cz = c * m.cos_t;
-        sinusoid_positive(m.z_g + (m.s_c - g.length) * m.sin_t - g.offset * cz,
-                          g.ro * m.sin_t, g.ro * cz, g.t0, g.t1, true, wet);
+        sinusoid_positive(m.z_g + (m.s_c - g.length) * m.sin_t - g.offset * cz, g.ro * m.sin_t,
+                          g.ro * cz, g.t0, g.t1, true, wet);
         if (wet.empty()) continue;
         sinusoid_positive(0.0, m.u_a + m.omega * c * g.offset,
-                          c * (m.u_n + m.omega * (m.s_c - g.length)), g.t0, g.t1, false,
-                          loaded);
+                          c * (m.u_n + m.omega * (m.s_c - g.length)), g.t0, g.t1, false, loaded);
       } else {
         const Point p0 = point(g, g.t0), p1 = point(g, g.t1);  // not arcs
         linear_positive(depth(m, p0, c), depth(m, p1, c), g.t0, g.t1, true, wet);
@@ -308,14 +304,13 @@ class LoadIntegrator {
     for (std::size_t i = 0; i < n; ++i) {
       const Point p = point(g, mid + half * rings_.x[i], sn[i], cs[i]);
       const double alpha = m.s_c - p.s, beta = p.r * c;
-      const double vpe = m.u_a - m.omega * beta;  // V_P . e
+      const double vpe = m.u_a - m.omega * beta;   // V_P . e
       const double vpn = m.u_n + m.omega * alpha;  // V_P . n
       const double vn = p.sin_b * vpe + p.cos_b * c * vpn;
       if (!(vn > 0)) continue;  // the edge of a loaded part, to rounding
-      const double statics =
-          g.body ? law_.static_Pa * ramp(vn * inv_onset_) : law_.static_Pa;
-      const double sigma = statics + law_.inertial_B * law_.density_kg_m3 * vn * vn +
-                           law_.linear_Pa_s_per_m * vn;
+      const double statics = g.body ? law_.static_Pa * ramp(vn * inv_onset_) : law_.static_Pa;
+      const double sigma =
+          statics + law_.inertial_B * law_.density_kg_m3 * vn * vn + law_.linear_Pa_s_per_m * vn;
       const double slip = std::sqrt(std::max(0.0, vpe * vpe + vpn * vpn - vn * vn));
       const double f = slip > 0 ? mu_ * ramp(slip * inv_slip_) / slip : 0.0;
       const double te = vpe - vn * p.sin_b, tn = vpn - vn * p.cos_b * c;  // V_t . e, V_t . n
@@ -335,8 +330,7 @@ class LoadIntegrator {
 // max over the body's surface of sign * (depth - tip depth) at pitch (sin_t, cos_t): the
 // lowest point (sign +1) or minus the highest (sign -1). On each segment the offset
 // -s sin(theta) + r c cos(theta) is largest at c = sign(cos theta) for sign +1.
-double extreme_offset(const std::vector<Segment>& segments, double sin_t, double cos_t,
-                      int sign) {
+double extreme_offset(const std::vector<Segment>& segments, double sin_t, double cos_t, int sign) {
   const double rc = sign > 0 ? std::abs(cos_t) : -std::abs(cos_t);
   double best = -std::numeric_limits<double>::infinity();
   auto consider = [&](double s, double r) { best = std::max(best, sign * (-s * sin_t + r * rc)); };
@@ -357,8 +351,8 @@ double extreme_offset(const std::vector<Segment>& segments, double sin_t, double
         at(g.t0);
         at(g.t1);
         // sign (Ro sin(theta) cos(phi) + Ro rc sin(phi)): stationary at tan(phi) = rc/sin(theta)
-        for (double phi : {std::atan2(rc, sin_t), std::atan2(rc, sin_t) + kPi,
-                           std::atan2(rc, sin_t) - kPi})
+        for (double phi :
+             {std::atan2(rc, sin_t), std::atan2(rc, sin_t) + kPi, std::atan2(rc, sin_t) - kPi})
           if (phi > g.t0 && phi < g.t1) at(phi);
         break;
       }
@@ -376,13 +370,12 @@ void ring_offsets(double s, double r, double sin_t, double cos_t, double& low, d
 }  // namespace
 
 bool PlanarOptions::valid() const {
-  return sectors >= 2 && sectors <= 256 && rings >= 2 && rings <= 64 &&
+  return sectors >= 2 && sectors <= 256 && sectors % 2 == 0 && rings >= 2 && rings <= 64 &&
          std::isfinite(static_onset_speed_mps) && static_onset_speed_mps > 0 &&
          std::isfinite(friction_slip_speed_mps) && friction_slip_speed_mps > 0 &&
          std::isfinite(stop_velocity_mps) && stop_velocity_mps > 0 && std::isfinite(t_max_s) &&
          t_max_s > 0 && std::isfinite(gravity_mps2) && gravity_mps2 >= 0 && rel_tol > 0 &&
-         rel_tol <= 1e-4 && max_steps > 0 && std::isfinite(sample_rate_hz) &&
-         sample_rate_hz > 0;
+         rel_tol <= 1e-4 && max_steps > 0 && std::isfinite(sample_rate_hz) && sample_rate_hz > 0;
 }
 
 const char* to_string(PlanarStop reason) {
@@ -446,9 +439,8 @@ MassProperties mass_properties(const Imitator& imitator) {
   // Parallel axes: I_G = J rho - m s_c^2 for the uniform body about its own centre of mass;
   // with a given centre of mass the same distribution about that point.
   const double sc = mp.centre_of_mass_from_tip_m;
-  mp.pitch_inertia_kg_m2 = mp.pitch_inertia_given
-                               ? *imitator.pitch_inertia_kg_m2
-                               : density * (j - 2 * sc * s1 + sc * sc * vol);
+  mp.pitch_inertia_kg_m2 = mp.pitch_inertia_given ? *imitator.pitch_inertia_kg_m2
+                                                  : density * (j - 2 * sc * s1 + sc * sc * vol);
   if (!(mp.centre_of_mass_from_tip_m > 0 && mp.centre_of_mass_from_tip_m < imitator.length_m))
     throw std::invalid_argument("mass_properties: centre of mass outside the body");
   if (!(mp.pitch_inertia_kg_m2 > 0))
@@ -551,8 +543,15 @@ enum { kX = 0, kZ, kPitch, kU, kW, kOmega, kWork, kPath, kDim };
 // Roots: 0 stop speed; 1 the lowest point of the body rises through the surface (left the
 // soil); 2 the tip's vertical velocity changes sign (deepest point); 3, 4 the shoulder ring
 // starts / ends wetting (force kinks: restart); 5 the whole body below the surface.
-enum { kRootStop = 0, kRootExit, kRootUp, kRootShoulderLow, kRootShoulderHigh, kRootBuried,
-       kRoots };
+enum {
+  kRootStop = 0,
+  kRootExit,
+  kRootUp,
+  kRootShoulderLow,
+  kRootShoulderHigh,
+  kRootBuried,
+  kRoots
+};
 }  // namespace
 
 PlanarResult PlanarModel::solve(const ImpactConditions& impact,
@@ -627,8 +626,14 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
 
   // First contact: the lowest point of the body on the surface, velocity along the axis.
   const double z_tip0 = -extreme_offset(segments_, sin0, cos0, +1);
-  double y0[kDim] = {-sc * cos0, z_tip0 - sc * sin0, 0.0, impact.velocity_mps * cos0,
-                     impact.velocity_mps * sin0, 0.0, 0.0, 0.0};
+  double y0[kDim] = {-sc * cos0,
+                     z_tip0 - sc * sin0,
+                     0.0,
+                     impact.velocity_mps * cos0,
+                     impact.velocity_mps * sin0,
+                     0.0,
+                     0.0,
+                     0.0};
   const double x_tip0 = 0;
 
   thread_local detail::OdeSolver solver(kDim, kRoots, detail::OdeMethod::cvode_adams);
@@ -680,8 +685,7 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
       const auto step = solver.step(options.t_max_s);
       if (options.record_history) {
         double ys[kDim];
-        for (double ts = dt * static_cast<double>(result.history.size()); ts <= step.t;
-             ts += dt) {
+        for (double ts = dt * static_cast<double>(result.history.size()); ts <= step.t; ts += dt) {
           solver.interpolate(ts, ys);
           result.history.push_back(sample(ts, ys));
         }
@@ -734,10 +738,9 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
       result.final_rotational_energy_J;
   result.soil_work_J = y_end[kWork];
   result.gravity_work_J = mass * g * (y_end[kZ] - y0[kZ]);
-  result.energy_balance_rel_error =
-      std::abs(result.impact_energy_J + result.gravity_work_J - result.soil_work_J -
-               result.final_kinetic_energy_J) /
-      result.impact_energy_J;
+  result.energy_balance_rel_error = std::abs(result.impact_energy_J + result.gravity_work_J -
+                                             result.soil_work_J - result.final_kinetic_energy_J) /
+                                    result.impact_energy_J;
   result.peak_force_N = peak;
   result.stop_reason = reason;
   result.load_evaluations = evaluations;

@@ -614,8 +614,8 @@ TEST_F(IoTest, ImitatorMassPropertiesOptional) {
       replace(base, "friction_soil = 0.4", "friction_soil = 0.4\npitch_inertia_kg_m2 = -0.1");
   const fs::path f2 = write("negative.toml", negative);
   expect_input_error([&] { soilpen::read_imitator(f2); },
-                     {at_line(f2, line_of(negative, "pitch_inertia_kg_m2")),
-                      "pitch_inertia_kg_m2", "> 0 in kg m^2", "got -0.1"});
+                     {at_line(f2, line_of(negative, "pitch_inertia_kg_m2")), "pitch_inertia_kg_m2",
+                      "> 0 in kg m^2", "got -0.1"});
 }
 
 // ---------------------------------------------------------------------------------------

@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -19,8 +19,8 @@
 
 namespace {
 
-using soilpen::ImpactConditions;
 using soilpen::Imitator;
+using soilpen::ImpactConditions;
 using soilpen::NoseShape;
 using soilpen::PenetrationModel;
 using soilpen::PlanarModel;
@@ -73,8 +73,8 @@ ImpactConditions impact(double v, double angle) {
 // The cylinder then has vn = 0 everywhere and carries nothing, as in the 1-D model. So the
 // two must agree to the integrators' accuracy: 1e-6 relative in depth (both at rel_tol 1e-9).
 TEST(PlanarVertical, EqualsOneDimensionalModel) {
-  for (NoseShape shape : {NoseShape::ogive, NoseShape::cone, NoseShape::hemisphere,
-                          NoseShape::flat, NoseShape::tabulated}) {
+  for (NoseShape shape : {NoseShape::ogive, NoseShape::cone, NoseShape::hemisphere, NoseShape::flat,
+                          NoseShape::tabulated}) {
     const Imitator im = body(shape);
     const PenetrationModel straight(im, full_law());
     const PlanarModel planar(im, full_law());
@@ -152,7 +152,7 @@ TEST(PlanarLoad, ConeMomentAtObliqueEntryMatchesHandCalculation) {
   law.inertial_B = 0;
   law.density_kg_m3 = 1700;
   const PlanarModel planar(im, law);
-  const double theta = kPi / 4, h = 0.02, k = 0.041 / 0.06, v = 40;
+  const double theta = kPi / 4, h = 0.01, k = 0.041 / 0.06, v = 40;
   const double st = std::sin(theta), ct = std::cos(theta);
   const double sc = planar.mass().centre_of_mass_from_tip_m;
 
@@ -194,6 +194,25 @@ TEST(PlanarLoad, ConeMomentAtObliqueEntryMatchesHandCalculation) {
   }
 }
 
+// Events: at a grazing 10 deg the lift and the nose-up moment turn the body out of the soil
+// (a ricochet: it never was wholly below the surface); the run stops on the event with the
+// lowest point of the body on the surface (the root, to 1e-9 m), the tip's path having turned
+// upward, and the energy balance still within 1e-6. At 60 deg the body stays in.
+TEST(PlanarEvents, GrazingEntryRicochetsSteepEntryStays) {
+  const PlanarModel planar(body(NoseShape::ogive), full_law());
+  const PlanarResult r = planar.solve(impact(35, 10));
+  EXPECT_EQ(r.stop_reason, PlanarStop::left_soil);
+  EXPECT_TRUE(r.left_soil && r.ricochet && r.turned_upward);
+  EXPECT_FALSE(r.broached);
+  EXPECT_LT(r.final_pitch_deg, 0);  // nose-up past the horizontal
+  EXPECT_NEAR(r.depth_m + planar.lowest_point_below_tip(r.final_pitch_deg * kPi / 180), 0, 1e-9);
+  EXPECT_LT(r.energy_balance_rel_error, 1e-6);
+  const PlanarResult steep = planar.solve(impact(35, 60));
+  EXPECT_FALSE(steep.left_soil || steep.turned_upward);
+  EXPECT_EQ(steep.stop_reason, PlanarStop::stop_velocity);
+  EXPECT_EQ(steep.max_depth_m, steep.depth_m);
+}
+
 // The discretisation converges: at 45 deg (partial wetting, rotation, body loads) the default
 // sectors x rings give the depth and pitch of a 4x finer one within 1e-3.
 TEST(PlanarDiscretisation, ObliqueConverges) {
@@ -220,8 +239,9 @@ TEST(PlanarMass, UniformSolidClosedForms) {
 
   const auto cone = soilpen::mass_properties(body(NoseShape::cone));
   const double L = 0.06, lc = l - L, v1 = kPi * a * a * L / 3, v2 = kPi * a * a * lc;
-  EXPECT_LT(rel_err(cone.centre_of_mass_from_tip_m, (v1 * 0.75 * L + v2 * (L + lc / 2)) / (v1 + v2)),
-            1e-12);
+  EXPECT_LT(
+      rel_err(cone.centre_of_mass_from_tip_m, (v1 * 0.75 * L + v2 * (L + lc / 2)) / (v1 + v2)),
+      1e-12);
 
   flat.centre_of_mass_from_tip_m = 0.1;
   flat.pitch_inertia_kg_m2 = 0.05;
@@ -274,8 +294,8 @@ TEST(PlanarInvalid, BadOptionsAndInputsRejected) {
 TEST(PlanarCli, SimulateModelPlanar) {
   using soilpen::test::describe;
   using soilpen::test::run_cli;
-  const auto run = run_cli({"simulate", "--model", "planar", "--velocity", "45,57", "--angle",
-                            "60", "--format", "json"});
+  const auto run = run_cli({"simulate", "--model", "planar", "--velocity", "45,57", "--angle", "60",
+                            "--format", "json"});
   ASSERT_EQ(run.status, 0) << describe(run);
   const auto j = nlohmann::json::parse(run.out);
   ASSERT_TRUE(j.is_array());
@@ -295,10 +315,10 @@ TEST(PlanarCli, SimulateModelPlanar) {
                                "not modelled in the planar model"})
     EXPECT_NE(text.out.find(fragment), std::string::npos) << fragment << "\n" << text.out;
 
-  const auto p90 = run_cli({"simulate", "--model", "planar", "--velocity", "45", "--angle", "90",
-                            "--format", "json"});
-  const auto s90 = run_cli(
-      {"simulate", "--no-cap", "--velocity", "45", "--angle", "90", "--format", "json"});
+  const auto p90 = run_cli(
+      {"simulate", "--model", "planar", "--velocity", "45", "--angle", "90", "--format", "json"});
+  const auto s90 =
+      run_cli({"simulate", "--no-cap", "--velocity", "45", "--angle", "90", "--format", "json"});
   ASSERT_EQ(p90.status, 0) << describe(p90);
   ASSERT_EQ(s90.status, 0) << describe(s90);
   EXPECT_LT(rel_err(nlohmann::json::parse(p90.out)["depth_m"].get<double>(),
@@ -309,13 +329,12 @@ TEST(PlanarCli, SimulateModelPlanar) {
                      "--stop-velocity", "0"})
                 .status,
             2);
-  EXPECT_EQ(run_cli({"simulate", "--model", "planar", "--velocity", "45", "--angle", "60",
-                     "--plot", "x.svg"})
+  EXPECT_EQ(run_cli({"simulate", "--model", "planar", "--velocity", "45", "--angle", "60", "--plot",
+                     "x.svg"})
                 .status,
             2);
-  EXPECT_EQ(run_cli({"simulate", "--model", "sideways", "--velocity", "45", "--angle", "60"})
-                .status,
-            2);
+  EXPECT_EQ(
+      run_cli({"simulate", "--model", "sideways", "--velocity", "45", "--angle", "60"}).status, 2);
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ struct Imitator {
   double diameter_m = 0.082;
   double length_m = 0.33;
   NoseProfile nose;
-  double friction_soil = 0.4;    ///< Coulomb friction nose/body - soil
+  double friction_soil = 0.4;  ///< Coulomb friction nose/body - soil
   /// Mass properties for the planar model (planar.hpp); empty: derived for a uniform solid.
   std::optional<double> centre_of_mass_from_tip_m;
   std::optional<double> pitch_inertia_kg_m2;  ///< about the transverse axis through G

@@ -31,7 +31,8 @@
 //    the law is used unregularised, as in the 1-D model.
 //
 // Discretisation ("rings x sectors"): Gauss-Legendre sectors in the circumferential angle
-// psi on [0, pi] (the other half by the symmetry of planar motion); on each sector's
+// psi on [0, pi/2] and mirrored on [pi/2, pi] (the half psi < 0 by the symmetry of planar
+// motion; the split is where the body's rings change from loaded to unloaded); on each sector's
 // meridian, the wetted and loaded parts of each profile segment (tip disc, ogive arc, cone or
 // table segments, cylinder) are found in closed form (depth and vn are linear in s on
 // straight segments and sinusoids in the arc angle on an ogive), and each part is integrated
@@ -67,14 +68,14 @@ struct MassProperties {
 MassProperties mass_properties(const Imitator& imitator);
 
 struct PlanarOptions {
-  int sectors = 8;  ///< Gauss-Legendre nodes in psi on [0, pi] (>= 2)
+  int sectors = 8;  ///< nodes in psi on [0, pi], even: Gauss-Legendre on each half (>= 2)
   int rings = 6;    ///< Gauss-Legendre nodes per wetted part of a profile segment (>= 2)
-  double static_onset_speed_mps = 0.05;  ///< v_e: ramp of R on the cylinder (> 0)
+  double static_onset_speed_mps = 0.05;   ///< v_e: ramp of R on the cylinder (> 0)
   double friction_slip_speed_mps = 0.01;  ///< v_f: friction ramp at small slip (> 0)
   double stop_velocity_mps = 2.5;         ///< speed of the centre of mass (> 0)
   double t_max_s = 0.020;
   double gravity_mps2 = 9.80665;
-  double rel_tol = 1e-7;  ///< depth converged to ~1e-7 (vs 1e-9); the energy balance to ~1e-7
+  double rel_tol = 1e-7;    ///< depth converged to ~1e-7 (vs 1e-9); the energy balance to ~1e-7
   long max_steps = 200000;  ///< bound on integrator steps per solve (never hang)
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
   bool record_history = false;
@@ -90,22 +91,22 @@ const char* to_string(PlanarStop reason);
 
 /// Pose and velocity of the body (the ODE state without the work and path).
 struct PlanarState {
-  double x_m = 0;      ///< tip, horizontal
-  double z_m = 0;      ///< tip, depth below the surface
+  double x_m = 0;  ///< tip, horizontal
+  double z_m = 0;  ///< tip, depth below the surface
   double pitch_rad = 0;
-  double u_mps = 0;    ///< centre of mass velocity, horizontal
-  double w_mps = 0;    ///< centre of mass velocity, vertical (down positive)
+  double u_mps = 0;  ///< centre of mass velocity, horizontal
+  double w_mps = 0;  ///< centre of mass velocity, vertical (down positive)
   double pitch_rate_rad_s = 0;
 };
 
 /// Resultant soil load on the body at a state.
 struct PlanarLoad {
   double force_x_N = 0;
-  double force_z_N = 0;  ///< down positive: a lift is negative
-  double force_axial_N = 0;    ///< along e (a resistance is negative)
-  double force_normal_N = 0;   ///< along n (towards the underside)
-  double moment_N_m = 0;       ///< about G, positive nose-down (d theta/dt > 0)
-  double power_W = 0;          ///< rate of work done on the soil (>= 0)
+  double force_z_N = 0;       ///< down positive: a lift is negative
+  double force_axial_N = 0;   ///< along e (a resistance is negative)
+  double force_normal_N = 0;  ///< along n (towards the underside)
+  double moment_N_m = 0;      ///< about G, positive nose-down (d theta/dt > 0)
+  double power_W = 0;         ///< rate of work done on the soil (>= 0)
   double wetted_area_m2 = 0;
 };
 
@@ -115,17 +116,17 @@ struct PlanarSample {
 };
 
 struct PlanarResult {
-  double depth_m = 0;      ///< final vertical depth of the nose tip below the surface
-  double max_depth_m = 0;  ///< deepest tip position along the way
-  double path_m = 0;       ///< arc length of the tip's track
-  double horizontal_m = 0; ///< horizontal travel of the tip
+  double depth_m = 0;       ///< final vertical depth of the nose tip below the surface
+  double max_depth_m = 0;   ///< deepest tip position along the way
+  double path_m = 0;        ///< arc length of the tip's track
+  double horizontal_m = 0;  ///< horizontal travel of the tip
   double time_s = 0;
   double impact_velocity_mps = 0;
   double impact_angle_deg = 0;
   double impact_energy_J = 0;
-  double final_pitch_deg = 0;       ///< to the horizontal, nose-down positive
-  double final_path_angle_deg = 0;  ///< of the centre of mass velocity, down positive
-  double final_velocity_mps = 0;    ///< speed of the centre of mass
+  double final_pitch_deg = 0;         ///< to the horizontal, nose-down positive
+  double final_path_angle_deg = 0;    ///< of the centre of mass velocity, down positive
+  double final_velocity_mps = 0;      ///< speed of the centre of mass
   double final_kinetic_energy_J = 0;  ///< translation + rotation
   double final_rotational_energy_J = 0;
   double soil_work_J = 0;
@@ -167,12 +168,12 @@ class PlanarModel {
   /// A meridian piece of the surface (public for the implementation's helpers).
   struct Segment {
     enum Kind { disc, straight, arc } kind;
-    double t0, t1;     ///< parameter range: rho (disc), s (straight), phi (arc)
-    double s0, r0;     ///< straight: start station and radius; r = r0 + slope (s - s0)
-    double slope;      ///< straight: dr/ds
-    double sec, sin_b, cos_b;  ///< straight: sqrt(1 + slope^2) and the slope angle's sin, cos
+    double t0, t1;              ///< parameter range: rho (disc), s (straight), phi (arc)
+    double s0, r0;              ///< straight: start station and radius; r = r0 + slope (s - s0)
+    double slope;               ///< straight: dr/ds
+    double sec, sin_b, cos_b;   ///< straight: sqrt(1 + slope^2) and the slope angle's sin, cos
     double ro, offset, length;  ///< arc: ogive radius, Ro - a, nose length
-    bool body;         ///< the cylinder (regularised static term)
+    bool body;                  ///< the cylinder (regularised static term)
   };
 
  private:

@@ -42,51 +42,50 @@ const char* exit_kind(const PlanarResult& r) {
 
 json record_json(const PlanarResult& r, const ResistanceLaw& law, const std::string& soil,
                  const std::string& imitator, const PlanarOptions& options) {
-  return json{
-      {"model", "planar"},
-      {"depth_m", r.depth_m},
-      {"max_depth_m", r.max_depth_m},
-      {"path_m", r.path_m},
-      {"horizontal_m", r.horizontal_m},
-      {"time_s", r.time_s},
-      {"impact_velocity_mps", r.impact_velocity_mps},
-      {"impact_angle_deg", r.impact_angle_deg},
-      {"impact_energy_J", r.impact_energy_J},
-      {"final_pitch_deg", r.final_pitch_deg},
-      {"final_path_angle_deg", r.final_path_angle_deg},
-      {"final_velocity_mps", r.final_velocity_mps},
-      {"final_kinetic_energy_J", r.final_kinetic_energy_J},
-      {"final_rotational_energy_J", r.final_rotational_energy_J},
-      {"soil_work_J", r.soil_work_J},
-      {"gravity_work_J", r.gravity_work_J},
-      {"energy_balance_rel_error", r.energy_balance_rel_error},
-      {"peak_force_N", r.peak_force_N},
-      {"left_soil", r.left_soil},
-      {"broached", r.broached},
-      {"ricochet", r.ricochet},
-      {"turned_upward", r.turned_upward},
-      {"stop_reason", to_string(r.stop_reason)},
-      {"steps", r.steps},
-      {"mass",
-       {{"mass_kg", r.mass.mass_kg},
-        {"centre_of_mass_from_tip_m", r.mass.centre_of_mass_from_tip_m},
-        {"pitch_inertia_kg_m2", r.mass.pitch_inertia_kg_m2},
-        {"centre_of_mass", r.mass.centre_of_mass_given ? "given" : "uniform solid"},
-        {"pitch_inertia", r.mass.pitch_inertia_given ? "given" : "uniform solid"}}},
-      {"cap", kCapNote},
-      {"law",
-       {{"static_Pa", law.static_Pa},
-        {"inertial_B", law.inertial_B},
-        {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
-        {"density_kg_m3", law.density_kg_m3}}},
-      {"options",
-       {{"sectors", options.sectors},
-        {"rings", options.rings},
-        {"stop_velocity_mps", options.stop_velocity_mps},
-        {"t_max_s", options.t_max_s},
-        {"rel_tol", options.rel_tol}}},
-      {"soil_file", soil},
-      {"imitator_file", imitator}};
+  return json{{"model", "planar"},
+              {"depth_m", r.depth_m},
+              {"max_depth_m", r.max_depth_m},
+              {"path_m", r.path_m},
+              {"horizontal_m", r.horizontal_m},
+              {"time_s", r.time_s},
+              {"impact_velocity_mps", r.impact_velocity_mps},
+              {"impact_angle_deg", r.impact_angle_deg},
+              {"impact_energy_J", r.impact_energy_J},
+              {"final_pitch_deg", r.final_pitch_deg},
+              {"final_path_angle_deg", r.final_path_angle_deg},
+              {"final_velocity_mps", r.final_velocity_mps},
+              {"final_kinetic_energy_J", r.final_kinetic_energy_J},
+              {"final_rotational_energy_J", r.final_rotational_energy_J},
+              {"soil_work_J", r.soil_work_J},
+              {"gravity_work_J", r.gravity_work_J},
+              {"energy_balance_rel_error", r.energy_balance_rel_error},
+              {"peak_force_N", r.peak_force_N},
+              {"left_soil", r.left_soil},
+              {"broached", r.broached},
+              {"ricochet", r.ricochet},
+              {"turned_upward", r.turned_upward},
+              {"stop_reason", to_string(r.stop_reason)},
+              {"steps", r.steps},
+              {"mass",
+               {{"mass_kg", r.mass.mass_kg},
+                {"centre_of_mass_from_tip_m", r.mass.centre_of_mass_from_tip_m},
+                {"pitch_inertia_kg_m2", r.mass.pitch_inertia_kg_m2},
+                {"centre_of_mass", r.mass.centre_of_mass_given ? "given" : "uniform solid"},
+                {"pitch_inertia", r.mass.pitch_inertia_given ? "given" : "uniform solid"}}},
+              {"cap", kCapNote},
+              {"law",
+               {{"static_Pa", law.static_Pa},
+                {"inertial_B", law.inertial_B},
+                {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
+                {"density_kg_m3", law.density_kg_m3}}},
+              {"options",
+               {{"sectors", options.sectors},
+                {"rings", options.rings},
+                {"stop_velocity_mps", options.stop_velocity_mps},
+                {"t_max_s", options.t_max_s},
+                {"rel_tol", options.rel_tol}}},
+              {"soil_file", soil},
+              {"imitator_file", imitator}};
 }
 
 std::string history_csv(const PlanarResult& r, const SimulateArgs& args, const std::string& soil,
@@ -98,9 +97,9 @@ std::string history_csv(const PlanarResult& r, const SimulateArgs& args, const s
       "path_m\n";
   for (std::size_t i = 0; i < r.history.size(); ++i) {
     const PlanarSample& s = r.history[i];
-    const std::vector<double> row{s.t_s,       s.x_m,       s.depth_m,          s.pitch_deg,
-                                  s.speed_mps, s.pitch_rate_rad_s, s.force_x_N, s.force_z_N,
-                                  s.moment_N_m, s.path_m};
+    const std::vector<double> row{
+        s.t_s,       s.x_m,       s.depth_m,    s.pitch_deg, s.speed_mps, s.pitch_rate_rad_s,
+        s.force_x_N, s.force_z_N, s.moment_N_m, s.path_m};
     for (const double x : row)
       if (!std::isfinite(x))
         throw NumericalError(fmt::format("history sample {} (t = {} s) is not finite", i, s.t_s));
@@ -118,9 +117,9 @@ void run_simulate_planar(const SimulateArgs& args, std::ostream& out) {
                "centre of mass)",
                fmt::format("{}", args.stop_velocity_mps));
   }
-  const std::string soil_file = args.soil_file.empty()
-                                    ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
-                                    : args.soil_file;
+  const std::string soil_file =
+      args.soil_file.empty() ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
+                             : args.soil_file;
   const std::string imitator_file =
       args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
                                  : args.imitator_file;
@@ -158,10 +157,10 @@ void run_simulate_planar(const SimulateArgs& args, std::ostream& out) {
   out << fmt::format("soil      {} ({})\n", soil.name, soil_file);
   out << fmt::format("imitator  {} ({}, {} kg, {} mm)\n", imitator.name, imitator_file,
                      g6(imitator.mass_kg), g6(imitator.diameter_m * 1e3));
-  out << fmt::format("mass      centre of mass {} mm from the tip ({}), pitch inertia {} kg m^2 ({})\n",
-                     g6(mp.centre_of_mass_from_tip_m * 1e3),
-                     mp.centre_of_mass_given ? "given" : "uniform solid", g6(mp.pitch_inertia_kg_m2),
-                     mp.pitch_inertia_given ? "given" : "uniform solid");
+  out << fmt::format(
+      "mass      centre of mass {} mm from the tip ({}), pitch inertia {} kg m^2 ({})\n",
+      g6(mp.centre_of_mass_from_tip_m * 1e3), mp.centre_of_mass_given ? "given" : "uniform solid",
+      g6(mp.pitch_inertia_kg_m2), mp.pitch_inertia_given ? "given" : "uniform solid");
   const ResistanceLaw& law = soil_law.law;
   out << fmt::format("law       R = {} Pa, B = {}, C = {} Pa s/m, rho = {} kg/m^3\n",
                      g6(law.static_Pa), g6(law.inertial_B), g6(law.linear_Pa_s_per_m),
@@ -177,9 +176,8 @@ void run_simulate_planar(const SimulateArgs& args, std::ostream& out) {
     out << fmt::format("  path             {} (horizontal {})\n", g6(r.path_m, "m"),
                        g6(r.horizontal_m, "m"));
     out << fmt::format("  time             {}\n", g6(r.time_s * 1e3, "ms"));
-    out << fmt::format("  final pitch      {} deg (path {} deg, speed {})\n",
-                       g6(r.final_pitch_deg), g6(r.final_path_angle_deg),
-                       g6(r.final_velocity_mps, "m/s"));
+    out << fmt::format("  final pitch      {} deg (path {} deg, speed {})\n", g6(r.final_pitch_deg),
+                       g6(r.final_path_angle_deg), g6(r.final_velocity_mps, "m/s"));
     out << fmt::format("  left the soil    {}{}\n", exit_kind(r),
                        r.turned_upward ? " (the path turned upward)" : "");
     out << fmt::format("  stop reason      {}\n", to_string(r.stop_reason));
