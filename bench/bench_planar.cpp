@@ -1,6 +1,7 @@
 // Benchmark of one planar (3-DOF) solve (soilpen/planar.hpp; run by tools/bench, not a
 // timed test). BM_SolvePlanar/<angle deg>/<velocity m/s>: the default trainer into the
-// default soil's derived law, default PlanarOptions (8 sectors x 6 rings, rel_tol 1e-7).
+// default soil's derived law (R = 0: Adams), default PlanarOptions (8 sectors x 6 rings,
+// rel_tol 1e-7); BM_SolvePlanarWetSand the same in the wet sand (R > 0: BDF).
 // Target: a few ms per solve (the diagnosis calls it thousands of times in a fit).
 #include <benchmark/benchmark.h>
 
@@ -15,13 +16,12 @@
 
 namespace {
 
-void BM_SolvePlanar(benchmark::State& state) {
+void solve_planar(benchmark::State& state, const char* soil) {
   try {
     const soilpen::Imitator imitator =
         soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
     const soilpen::ResistanceLaw law =
-        soilpen::derive_soil_law(
-            soilpen::read_soil(soilpen::default_data_dir() / "soils" / "dry_loose_sand.toml"))
+        soilpen::derive_soil_law(soilpen::read_soil(soilpen::default_data_dir() / "soils" / soil))
             .law;
     const soilpen::PlanarModel model(imitator, law);
     soilpen::ImpactConditions impact;
@@ -40,6 +40,14 @@ void BM_SolvePlanar(benchmark::State& state) {
     state.SkipWithError(e.what());
   }
 }
+void BM_SolvePlanar(benchmark::State& state) {
+  solve_planar(state, "dry_loose_sand.toml");
+}
+// The wet sand has static strength (R = 1.18 MPa): the automatic integrator is BDF.
+void BM_SolvePlanarWetSand(benchmark::State& state) {
+  solve_planar(state, "wet_sand.toml");
+}
+BENCHMARK(BM_SolvePlanarWetSand)->Args({45, 45})->Args({80, 45})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SolvePlanar)
     ->Args({90, 45})
     ->Args({80, 45})

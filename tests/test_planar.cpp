@@ -93,20 +93,27 @@ TEST(PlanarVertical, EqualsOneDimensionalModel) {
   }
 }
 
-// Symmetry: at 90 deg there is no lateral drift and no pitching at all (exact zeros), with
-// every term of the law and friction on.
+// Symmetry: at 90 deg there is no lateral drift and no pitching, with every term of the law
+// and friction on: exact zeros with Adams (the sectors are exact mirror pairs), and below
+// 1e-15 m / 1e-9 N with BDF, whose Newton solves (dense LU) leave round-off of ~1e-24 m that
+// the regularised law does not amplify.
 TEST(PlanarVertical, NoLateralDriftOrPitch) {
   const PlanarModel planar(body(NoseShape::ogive), full_law());
-  PlanarOptions options;
-  options.record_history = true;
-  const PlanarResult r = planar.solve(impact(45, 90), options);
-  EXPECT_EQ(r.horizontal_m, 0.0);
-  EXPECT_EQ(r.final_pitch_deg, 90.0);
-  EXPECT_EQ(r.final_rotational_energy_J, 0.0);
-  ASSERT_GT(r.history.size(), 10u);
-  for (const auto& s : r.history) {
-    EXPECT_EQ(s.force_x_N, 0.0);
-    EXPECT_EQ(s.moment_N_m, 0.0);
+  for (auto integrator : {soilpen::PlanarIntegrator::adams, soilpen::PlanarIntegrator::bdf}) {
+    PlanarOptions options;
+    options.record_history = true;
+    options.integrator = integrator;
+    const PlanarResult r = planar.solve(impact(45, 90), options);
+    const bool exact = integrator == soilpen::PlanarIntegrator::adams;
+    SCOPED_TRACE(exact ? "adams" : "bdf");
+    EXPECT_LE(std::abs(r.horizontal_m), exact ? 0.0 : 1e-15);
+    EXPECT_LE(std::abs(r.final_pitch_deg - 90), exact ? 0.0 : 1e-12);
+    EXPECT_LE(r.final_rotational_energy_J, exact ? 0.0 : 1e-20);
+    ASSERT_GT(r.history.size(), 10u);
+    for (const auto& s : r.history) {
+      EXPECT_LE(std::abs(s.force_x_N), exact ? 0.0 : 1e-9);
+      EXPECT_LE(std::abs(s.moment_N_m), exact ? 0.0 : 1e-9);
+    }
   }
 }
 
@@ -213,6 +220,22 @@ TEST(PlanarEvents, GrazingEntryRicochetsSteepEntryStays) {
   EXPECT_EQ(steep.max_depth_m, steep.depth_m);
 }
 
+// The two integrators solve the same ODE: with static strength (R > 0, where the body's
+// lateral static resistance is a stiff damping; automatic picks BDF) Adams and BDF agree to
+// 1e-5 in depth and 1e-3 deg in pitch (measured here: 5600 Adams vs 850 BDF steps).
+TEST(PlanarIntegrators, AdamsAndBdfAgree) {
+  const PlanarModel planar(body(NoseShape::ogive), full_law());
+  PlanarOptions adams, bdf;
+  adams.integrator = soilpen::PlanarIntegrator::adams;
+  bdf.integrator = soilpen::PlanarIntegrator::bdf;
+  const PlanarResult a = planar.solve(impact(45, 45), adams);
+  const PlanarResult b = planar.solve(impact(45, 45), bdf);
+  EXPECT_LT(rel_err(b.depth_m, a.depth_m), 1e-5) << a.depth_m << " " << b.depth_m;
+  EXPECT_NEAR(b.final_pitch_deg, a.final_pitch_deg, 1e-3);
+  EXPECT_LT(a.energy_balance_rel_error, 1e-6);
+  EXPECT_LT(b.energy_balance_rel_error, 1e-6);
+}
+
 // The discretisation converges: at 45 deg (partial wetting, rotation, body loads) the default
 // sectors x rings give the depth and pitch of a 4x finer one within 1e-3.
 TEST(PlanarDiscretisation, ObliqueConverges) {
@@ -264,6 +287,7 @@ TEST(PlanarInvalid, BadOptionsAndInputsRejected) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const PlanarOptions& o : {
            bad([](PlanarOptions& o) { o.sectors = 1; }),
+           bad([](PlanarOptions& o) { o.sectors = 7; }),  // odd: not split at pi/2
            bad([](PlanarOptions& o) { o.rings = 1; }),
            bad([](PlanarOptions& o) { o.stop_velocity_mps = 0; }),
            bad([&](PlanarOptions& o) { o.stop_velocity_mps = nan; }),

@@ -67,6 +67,16 @@ struct MassProperties {
 /// Throws std::invalid_argument if the shape is invalid or length_m < the nose length.
 MassProperties mass_properties(const Imitator& imitator);
 
+/// The integrator: CVODE Adams (variable order up to 12, fixed-point iterations) is the
+/// fastest for smooth non-stiff motion; CVODE BDF (order <= 5, Newton with a dense
+/// difference-quotient Jacobian) for soils with static strength, where the body's lateral
+/// static resistance, ramped in over static_onset_speed_mps, is a stiff damping (time
+/// constant m v_e / (2 a R L_wet), ~3 us for R = 0.6 MPa and v_e = 0.01 m/s) that would
+/// limit Adams' step (measured: 5600 Adams steps vs 580 BDF steps at 45 deg, 45 m/s).
+/// BDF runs at a tenth of rel_tol so that its energy balance matches Adams' (~1e-7).
+/// automatic: BDF when the law has static strength (R > 0), Adams otherwise.
+enum class PlanarIntegrator { automatic, adams, bdf };
+
 struct PlanarOptions {
   int sectors = 8;  ///< nodes in psi on [0, pi], even: Gauss-Legendre on each half (>= 2)
   int rings = 6;    ///< Gauss-Legendre nodes per wetted part of a profile segment (>= 2)
@@ -79,6 +89,7 @@ struct PlanarOptions {
   long max_steps = 200000;  ///< bound on integrator steps per solve (never hang)
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
   bool record_history = false;
+  PlanarIntegrator integrator = PlanarIntegrator::automatic;
   bool valid() const;
 };
 
@@ -133,7 +144,7 @@ struct PlanarResult {
   double gravity_work_J = 0;
   /// |impact energy + gravity work - soil work - final kinetic energy| / impact energy
   double energy_balance_rel_error = 0;
-  double peak_force_N = 0;  ///< |F| at the integrator's steps
+  double peak_force_N = 0;  ///< |F| at the steps and samples; only with record_history (else 0)
   PlanarStop stop_reason = PlanarStop::stop_velocity;
   bool left_soil = false;      ///< came out through the surface
   bool broached = false;       ///< left the soil after having been fully below the surface
