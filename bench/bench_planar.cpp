@@ -1,7 +1,7 @@
 // Benchmark of one planar (3-DOF) solve (soilpen/planar.hpp; run by tools/bench, not a
 // timed test). BM_SolvePlanar/<angle deg>/<velocity m/s>: the default trainer into the
 // default soil's derived law (R = 0: Adams), default PlanarOptions (8 sectors x 6 rings,
-// rel_tol 1e-7); BM_SolvePlanarWetSand the same in the wet sand (R > 0: BDF).
+// rel_tol 1e-8); BM_SolvePlanarWetSand the same in the wet sand (R > 0: BDF).
 // Target: a few ms per solve (the diagnosis calls it thousands of times in a fit).
 #include <benchmark/benchmark.h>
 

@@ -71,7 +71,8 @@ ImpactConditions impact(double v, double angle) {
 // At 90 deg the planar body moves straight down its axis; the sectors are exact mirror pairs,
 // so no lateral load arises, and per sector the wetting line is the 1-D cut s = embedment.
 // The cylinder then has vn = 0 everywhere and carries nothing, as in the 1-D model. So the
-// two must agree to the integrators' accuracy: 1e-6 relative in depth (both at rel_tol 1e-9).
+// two must agree to the integrators' accuracy: 1e-6 relative in depth, with either
+// integrator at the default rel_tol (measured: <= 1e-7 with both).
 TEST(PlanarVertical, EqualsOneDimensionalModel) {
   for (NoseShape shape : {NoseShape::ogive, NoseShape::cone, NoseShape::hemisphere, NoseShape::flat,
                           NoseShape::tabulated}) {
@@ -82,21 +83,28 @@ TEST(PlanarVertical, EqualsOneDimensionalModel) {
     one_d.use_cap = false;
     for (double v : {35.0, 57.0}) {
       const auto ref = straight.solve(impact(v, 90), one_d);
-      const PlanarResult r = planar.solve(impact(v, 90));
-      SCOPED_TRACE(std::string(soilpen::to_string(shape)) + " at " + std::to_string(v));
-      EXPECT_LT(rel_err(r.depth_m, ref.depth_m), 1e-6) << r.depth_m << " vs " << ref.depth_m;
-      EXPECT_LT(rel_err(r.path_m, ref.path_m), 1e-6);
-      EXPECT_LT(rel_err(r.time_s, ref.time_s), 1e-6);
-      EXPECT_LT(rel_err(r.soil_work_J, ref.soil_work_J), 1e-6);
-      EXPECT_EQ(r.stop_reason, PlanarStop::stop_velocity);
+      for (auto integrator : {soilpen::PlanarIntegrator::adams, soilpen::PlanarIntegrator::bdf}) {
+        PlanarOptions options;
+        options.integrator = integrator;
+        const PlanarResult r = planar.solve(impact(v, 90), options);
+        SCOPED_TRACE(std::string(soilpen::to_string(shape)) + " at " + std::to_string(v) +
+                     (integrator == soilpen::PlanarIntegrator::adams ? " adams" : " bdf"));
+        EXPECT_LT(rel_err(r.depth_m, ref.depth_m), 1e-6) << r.depth_m << " vs " << ref.depth_m;
+        EXPECT_LT(rel_err(r.path_m, ref.path_m), 1e-6);
+        EXPECT_LT(rel_err(r.time_s, ref.time_s), 1e-6);
+        EXPECT_LT(rel_err(r.soil_work_J, ref.soil_work_J), 1e-6);
+        EXPECT_EQ(r.stop_reason, PlanarStop::stop_velocity);
+      }
     }
   }
 }
 
 // Symmetry: at 90 deg there is no lateral drift and no pitching, with every term of the law
-// and friction on: exact zeros with Adams (the sectors are exact mirror pairs), and below
-// 1e-15 m / 1e-9 N with BDF, whose Newton solves (dense LU) leave round-off of ~1e-24 m that
-// the regularised law does not amplify.
+// and friction on: exact zeros with Adams (the sectors are exact mirror pairs, so no
+// asymmetry ever arises). BDF's Newton solves (dense LU) leave round-off of ~1e-24 m, and the
+// straight vertical path is unstable to pitch in this model (the nose's lateral load acts
+// ahead of the centre of mass; measured growth ~23 e-folds in 20 ms), so there the bounds
+// are 1 nm, 1e-9 deg and 1e-8 of the axial force (measured: 7e-14 m, 3e-11 deg, 3e-10).
 TEST(PlanarVertical, NoLateralDriftOrPitch) {
   const PlanarModel planar(body(NoseShape::ogive), full_law());
   for (auto integrator : {soilpen::PlanarIntegrator::adams, soilpen::PlanarIntegrator::bdf}) {
@@ -106,13 +114,14 @@ TEST(PlanarVertical, NoLateralDriftOrPitch) {
     const PlanarResult r = planar.solve(impact(45, 90), options);
     const bool exact = integrator == soilpen::PlanarIntegrator::adams;
     SCOPED_TRACE(exact ? "adams" : "bdf");
-    EXPECT_LE(std::abs(r.horizontal_m), exact ? 0.0 : 1e-15);
-    EXPECT_LE(std::abs(r.final_pitch_deg - 90), exact ? 0.0 : 1e-12);
-    EXPECT_LE(r.final_rotational_energy_J, exact ? 0.0 : 1e-20);
+    EXPECT_LE(std::abs(r.horizontal_m), exact ? 0.0 : 1e-9);
+    EXPECT_LE(std::abs(r.final_pitch_deg - 90), exact ? 0.0 : 1e-9);
+    EXPECT_LE(r.final_rotational_energy_J, exact ? 0.0 : 1e-12);
     ASSERT_GT(r.history.size(), 10u);
     for (const auto& s : r.history) {
-      EXPECT_LE(std::abs(s.force_x_N), exact ? 0.0 : 1e-9);
-      EXPECT_LE(std::abs(s.moment_N_m), exact ? 0.0 : 1e-9);
+      const double scale = 1e-8 * std::abs(s.force_z_N);
+      EXPECT_LE(std::abs(s.force_x_N), exact ? 0.0 : scale);
+      EXPECT_LE(std::abs(s.moment_N_m), exact ? 0.0 : scale * 0.082);
     }
   }
 }

@@ -85,8 +85,8 @@ struct PlanarOptions {
   double stop_velocity_mps = 2.5;         ///< speed of the centre of mass (> 0)
   double t_max_s = 0.020;
   double gravity_mps2 = 9.80665;
-  double rel_tol = 1e-7;    ///< depth converged to ~1e-7 (vs 1e-9); the energy balance to ~1e-7
-  long max_steps = 200000;  ///< bound on integrator steps per solve (never hang)
+  double rel_tol = 1e-8;         ///< Adams at this, BDF at a tenth: depth to ~1e-7, energy ~1e-8
+  long max_steps = 200000;       ///< bound on integrator steps per solve (never hang)
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
   bool record_history = false;
   PlanarIntegrator integrator = PlanarIntegrator::automatic;
