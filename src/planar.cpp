@@ -375,8 +375,8 @@ void ring_offsets(double s, double r, double sin_t, double cos_t, double& low, d
 // CVODE's BDF method with a dense Newton solver (difference-quotient Jacobian), owned by
 // RAII, with the interface of detail::OdeSolver (which offers only non-stiff methods). For
 // soils with static strength: the body's lateral static resistance, ramped in over
-// static_onset_speed_mps, is a stiff damping (time constant m v_e / (2 a R L), ~15 us for
-// R = 0.6 MPa, v_e = 0.05 m/s), which limits the explicit Adams step.
+// static_onset_speed_mps, is a stiff damping (time constant m v_e / (2 a R L), ~3 us for
+// R = 0.6 MPa, v_e = 0.01 m/s), which limits the explicit Adams step.
 class BdfSolver {
  public:
   BdfSolver(int dimension, int root_count) : dimension_(dimension), root_count_(root_count) {

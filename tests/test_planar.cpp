@@ -231,7 +231,7 @@ TEST(PlanarEvents, GrazingEntryRicochetsSteepEntryStays) {
 
 // The two integrators solve the same ODE: with static strength (R > 0, where the body's
 // lateral static resistance is a stiff damping; automatic picks BDF) Adams and BDF agree to
-// 1e-5 in depth and 1e-3 deg in pitch (measured here: 5600 Adams vs 850 BDF steps).
+// 1e-5 in depth and 1e-3 deg in pitch (measured here: 5470 Adams vs 880 BDF steps).
 TEST(PlanarIntegrators, AdamsAndBdfAgree) {
   const PlanarModel planar(body(NoseShape::ogive), full_law());
   PlanarOptions adams, bdf;

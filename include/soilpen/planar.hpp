@@ -72,7 +72,7 @@ MassProperties mass_properties(const Imitator& imitator);
 /// difference-quotient Jacobian) for soils with static strength, where the body's lateral
 /// static resistance, ramped in over static_onset_speed_mps, is a stiff damping (time
 /// constant m v_e / (2 a R L_wet), ~3 us for R = 0.6 MPa and v_e = 0.01 m/s) that would
-/// limit Adams' step (measured: 5600 Adams steps vs 580 BDF steps at 45 deg, 45 m/s).
+/// limit Adams' step (measured: 5470 Adams vs 880 BDF steps at 45 deg, 45 m/s).
 /// BDF runs at a tenth of rel_tol so that its energy balance matches Adams' (~1e-7).
 /// automatic: BDF when the law has static strength (R > 0), Adams otherwise.
 enum class PlanarIntegrator { automatic, adams, bdf };
@@ -80,7 +80,7 @@ enum class PlanarIntegrator { automatic, adams, bdf };
 struct PlanarOptions {
   int sectors = 8;  ///< nodes in psi on [0, pi], even: Gauss-Legendre on each half (>= 2)
   int rings = 6;    ///< Gauss-Legendre nodes per wetted part of a profile segment (>= 2)
-  double static_onset_speed_mps = 0.05;   ///< v_e: ramp of R on the cylinder (> 0)
+  double static_onset_speed_mps = 0.01;   ///< v_e: ramp of R on the cylinder (> 0)
   double friction_slip_speed_mps = 0.01;  ///< v_f: friction ramp at small slip (> 0)
   double stop_velocity_mps = 2.5;         ///< speed of the centre of mass (> 0)
   double t_max_s = 0.020;
