@@ -43,7 +43,9 @@ namespace soilpen {
 /// g(u); failure when g < 0. May throw NumericalError (a solver failure).
 using LimitStateFunction = std::function<double(std::span<const double>)>;
 
-/// A point whose evaluation failed: its index in the method's stream, where it was, why.
+/// A point whose evaluation failed: its index in the method's stream (subset simulation:
+/// level 0 the sample index, chain moves (level + 1) << 40 | chain << 8 | step), where it
+/// was, why.
 struct SolverFailure {
   std::uint64_t index = 0;
   std::vector<double> u;

@@ -220,6 +220,8 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     bad_option("--format", "text or json", "'" + args.format + "'");
   std::optional<Evidence> evidence;
   if (!args.evidence.empty()) evidence = parse_evidence(args.evidence);
+  if (evidence && method == "sobol")
+    bad_option("--evidence", "a method that estimates P_f (mc, form, is, subset)", "sobol");
 
   const std::string spec_file =
       args.spec_file.empty()
@@ -238,6 +240,9 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   } else {
     evaluator = std::make_unique<ThreadEvaluator>(args.threads);
   }
+  // Under MPI only rank 0 would read a checkpoint: the others could not start from it.
+  if (evaluator->ranks() > 1 && !args.checkpoint.empty())
+    bad_option("--checkpoint", "a run without MPI ranks", "mpirun");
   const bool root = evaluator->is_root();
   ProgressBar bar(root && ::isatty(2));
   const ProgressFunction progress = [&bar](std::uint64_t done, std::uint64_t total, double p) {
@@ -257,7 +262,8 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   if (method == "mc") {
     MonteCarloOptions o;
     o.seed = args.seed;
-    o.max_samples = args.samples ? args.samples : 10000;
+    // With a target CoV and no limit: up to 1e6 samples.
+    o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 1000000 : 10000;
     o.target_cov = args.target_cov;
     const Checkpoint cp = open_checkpoint(root ? args.checkpoint : "", identity);
     std::optional<MonteCarloState> resume;
@@ -273,9 +279,6 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
                              {"failures", s.failures},
                              {"solver_failures", failures_to_checkpoint(s.solver_failures)}});
     };
-    // Under MPI only rank 0 read the checkpoint: the others must start from the same state.
-    if (evaluator->ranks() > 1 && !args.checkpoint.empty())
-      bad_option("--checkpoint", "a run without MPI ranks", "mpirun");
     const MonteCarloResult r =
         crude_monte_carlo(d, g, *evaluator, o, resume ? &*resume : nullptr, on_batch, progress);
     p_failure = r.p_failure;
@@ -324,11 +327,9 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     if (method == "is") {
       ImportanceOptions o;
       o.seed = args.seed;
-      o.max_samples = args.samples ? args.samples : 2000;
+      o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 100000 : 2000;
       o.target_cov = args.target_cov;
       const Checkpoint cp = open_checkpoint(root ? args.checkpoint : "", identity);
-      if (evaluator->ranks() > 1 && !args.checkpoint.empty())
-        bad_option("--checkpoint", "a run without MPI ranks", "mpirun");
       std::optional<ImportanceState> resume;
       if (cp.saved) {
         const json& s = *cp.saved;
@@ -418,7 +419,6 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   j["ranks"] = evaluator->ranks();
 
   if (evidence) {
-    if (method == "sobol") bad_option("--evidence", "a method that estimates P_f", "sobol");
     EvidenceOptions eo;
     eo.successes = evidence->successes;
     eo.trials = evidence->trials;
