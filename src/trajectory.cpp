@@ -113,6 +113,71 @@ double crush_rate(const CapCoupling& cap, const ResistanceLaw& soil, int zone, d
   return vc;
 }
 
+// The motion once the force depends on the speed alone, F = c0 + c1 v + c2 v^2 (v > 0, c2 > 0),
+// with the drive g sin(theta) along the path:
+//   dv/dt = -(gamma v^2 + beta v + alpha),  gamma = c2/m, beta = c1/m, alpha = c0/m - drive.
+// With w = v + b, b = beta/(2 gamma), s = alpha/gamma - b^2 it is the Riccati equation
+// dw/dt = -gamma (w^2 + s), solved by separation of variables (int dw/(w^2 + k^2) = atan(w/k)/k,
+// int dw/(w^2 - k^2) = -atanh(k/w)/k). Its flow over a time tau is the Moebius map
+//   w(tau) = (w0 - s T)/(1 + w0 T),  T = tan(gamma k tau)/k for s = k^2 > 0,
+//                                    T = tanh(gamma k tau)/k for s = -k^2 < 0, T = gamma tau for s
+//                                    = 0,
+// (from tan/tanh(a - b) of atan(w/k) or atanh(k/w)) and the path gained is
+//   z(tau) - z0 = [ln(1 + w0 T) - ln(1 + s T^2)/2]/gamma - b tau
+// (1 + s T^2 = 1/cos^2 resp. 1/cosh^2 of gamma k tau; d/dtau of the bracket is gamma w). The
+// speed w1 < w0 is reached when T = T1 = (w0 - w1)/(s + w0 w1), i.e. after
+//   tau = atan(k T1)/(gamma k) (s > 0), atanh(k T1)/(gamma k) (s < 0, only if k T1 < 1: a
+// terminal speed k >= w1 is never passed), T1/gamma (s = 0). Exact for every sign of s; the
+// tan(x)/x-type ratios are evaluated by their series for small x, so s near 0 is stable.
+class QuadraticTail {
+ public:
+  QuadraticTail(double c0, double c1, double c2, double mass, double drive)
+      : gamma_(c2 / mass),
+        b_(0.5 * c1 / c2),
+        s_((c0 - mass * drive) / c2 - b_ * b_),
+        k_(std::sqrt(std::abs(s_))) {}
+
+  /// Whether the body slows down at speed v (the force exceeds the drive).
+  bool decelerates(double v) const { return (v + b_) * (v + b_) + s_ > 0; }
+  /// T(tau) of the flow map.
+  double flow_parameter(double tau) const {
+    const double x = gamma_ * k_ * tau, x2 = x * x;
+    double ratio;  // tan(x)/x or tanh(x)/x
+    if (std::abs(x) < 1e-3)
+      ratio = s_ > 0 ? 1 + x2 * (1.0 / 3 + x2 * (2.0 / 15 + x2 * 17.0 / 315))
+                     : 1 - x2 * (1.0 / 3 - x2 * (2.0 / 15 - x2 * 17.0 / 315));
+    else
+      ratio = (s_ > 0 ? std::tan(x) : std::tanh(x)) / x;
+    return gamma_ * tau * ratio;
+  }
+  double speed_after(double v0, double T) const {
+    const double w0 = v0 + b_;
+    return (w0 - s_ * T) / (1 + w0 * T) - b_;
+  }
+  double path_gain(double v0, double T, double tau) const {
+    return (std::log1p((v0 + b_) * T) - 0.5 * std::log1p(s_ * T * T)) / gamma_ - b_ * tau;
+  }
+  /// Time to slow from v0 to v1 < v0 (infinity if never); T1 receives its flow parameter.
+  double time_to(double v0, double v1, double& T1) const {
+    const double w0 = v0 + b_, w1 = v1 + b_;
+    const double denominator = s_ + w0 * w1;
+    if (!(w0 > w1) || !(denominator > 0)) return std::numeric_limits<double>::infinity();
+    T1 = (w0 - w1) / denominator;
+    const double y = k_ * T1, y2 = y * y;
+    if (s_ < 0 && !(y < 1)) return std::numeric_limits<double>::infinity();
+    double ratio;  // atan(y)/y or atanh(y)/y
+    if (y < 1e-3)
+      ratio = s_ > 0 ? 1 - y2 * (1.0 / 3 - y2 * (1.0 / 5 - y2 / 7))
+                     : 1 + y2 * (1.0 / 3 + y2 * (1.0 / 5 + y2 / 7));
+    else
+      ratio = (s_ > 0 ? std::atan(y) : std::atanh(y)) / y;
+    return T1 * ratio / gamma_;
+  }
+
+ private:
+  double gamma_, b_, s_, k_;
+};
+
 }  // namespace
 
 TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
@@ -246,12 +311,90 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   bool off_grid_stop_sample = false;
   double y_end[5] = {y0[0], y0[1], y0[2], y0[3], y0[4]};
   StopReason reason = StopReason::t_max;
+
+  // The closed-form tail (QuadraticTail): from a state where the nose is fully embedded and
+  // a cap no longer crushes, the force is c0 + c1 v + c2 v^2 with the coefficients below
+  // (the same sums as force() and cap_forces() there), the body decelerates, so the speed
+  // falls monotonically and no event but the stop (or t_max) can occur: a cap whose static
+  // load the face force is below stays below it. `embedded_now`/`uncrushing_now` say that
+  // the root of that condition was just located (its value is zero to round-off there).
+  auto try_closed_form_tail = [&](double t0, double* y, bool embedded_now, bool uncrushing_now) {
+    if (!options.closed_form_tail || !(law_.inertial_B > 0)) return false;
+    double area = 0;  // flat area loaded with sigma_n(v) at full speed
+    double g[3];      // load moments of the wetted nose surface
+    if (cap) {
+      const double body_wet = y[kPath] - (cap->stroke - y[kCrush]);
+      if (!embedded_now && !(body_wet >= nose_length - cap->face_station)) return false;
+      const int zone = cap_zone(y[kCrush]);
+      if (!uncrushing_now && zone < 3 &&
+          cap->face_area * law_.normal_stress(y[kSpeed]) > cap->law.static_resistance_zone(zone))
+        return false;
+      double g_from[3];
+      nose_.load_moments(cap->face_station, g_from);
+      nose_.load_moments(nose_length, g);
+      if (!(nose_length > cap->face_station))
+        g[0] = g[1] = g[2] = g_from[0] = g_from[1] = g_from[2] = 0;
+      for (int k = 0; k < 3; ++k) g[k] -= g_from[k];
+      area = cap->face_area + cap->body_disc_area;
+    } else {
+      if (!embedded_now && !(y[kPath] >= nose_length)) return false;
+      nose_.load_moments(nose_length, g);
+      area = nose_.tip_disc_area_m2();
+    }
+    const double c0 = law_.static_Pa * (area + g[0]);
+    const double c1 = law_.linear_Pa_s_per_m * (area + g[1]);
+    const double c2 = law_.inertial_B * law_.density_kg_m3 * (area + g[2]);
+    const QuadraticTail tail(c0, c1, c2, mass, drive);
+    const double v0 = y[kSpeed], z0 = y[kPath], w0 = y[kWork];
+    if (!(c2 > 0) || !(v0 > v_stop) || !tail.decelerates(v0)) return false;
+    double T_stop = 0;
+    const double tau_stop = tail.time_to(v0, v_stop, T_stop);
+    const bool stops = t0 + tau_stop <= options.t_max_s;
+    const double t1 = stops ? t0 + tau_stop : options.t_max_s;
+    // The soil work from the work-energy identity F v = m (drive - dv/dt) v (exact here).
+    auto fill = [&](double v, double z, double* out) {
+      std::copy(y, y + n, out);
+      out[kPath] = z;
+      out[kSpeed] = v;
+      out[kWork] = w0 + mass * drive * (z - z0) + 0.5 * mass * (v0 - v) * (v0 + v);
+    };
+    // Samples on the grid in (t0, t1]: the first from t0, then the flow map over dt.
+    double ts = dt * static_cast<double>(t_samples.size());
+    if (ts <= t1) {
+      double tau = ts - t0;
+      double T = tail.flow_parameter(tau);
+      double v = tail.speed_after(v0, T), z = z0 + tail.path_gain(v0, T, tau);
+      const double T_dt = tail.flow_parameter(dt);
+      double ys[5];
+      while (true) {
+        fill(v, z, ys);
+        record(ts, ys);
+        if (cap) note_face_peak(ts, ys[kPath], face_samples.back());
+        ts = dt * static_cast<double>(t_samples.size());
+        if (!(ts <= t1)) break;
+        z += tail.path_gain(v, T_dt, dt);
+        v = tail.speed_after(v, T_dt);
+      }
+    }
+    const double tau1 = t1 - t0;
+    const double T1 = stops ? T_stop : tail.flow_parameter(tau1);
+    const double v1 = stops ? v_stop : tail.speed_after(v0, T1);
+    double y1[5];
+    fill(v1, z0 + tail.path_gain(v0, T1, tau1), y1);
+    std::copy(y1, y1 + n, y);
+    t = t1;
+    reason =
+        !stops ? StopReason::t_max : (v_stop > 0 ? StopReason::stop_velocity : StopReason::at_rest);
+    return true;
+  };
+
   if (impact.velocity_mps <= v_stop) {
     reason = StopReason::stop_velocity;
   } else {
-    solver.reset(0.0, y0, rhs, roots, ode);
     long steps = 0;
-    bool done = false;
+    // A flat nose without a cap is fully embedded at once: the whole run in closed form.
+    bool done = try_closed_form_tail(0.0, y_end, false, false), tail_done = done;
+    if (!done) solver.reset(0.0, y0, rhs, roots, ode);
     while (!done) {
       if (++steps > options.max_steps)
         throw NumericalError("trajectory: more than " + std::to_string(options.max_steps) +
@@ -302,6 +445,11 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
           if (step.root_direction[5] < 0 || step.root_direction[4] > 0)
             cap_result.crush_complete_at_depth_m = (y_end[kPath] + y_end[kCrush]) * sin_angle;
         }
+        if (try_closed_form_tail(t, y_end, step.root_direction[1] > 0,
+                                 cap && step.root_direction[5] < 0)) {
+          done = tail_done = true;
+          break;
+        }
         // A kink or a jump in the force law: restart the multistep history here, with the
         // last step size as the first (the solution is as smooth on this side).
         detail::OdeOptions restart = ode;
@@ -309,7 +457,7 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
         solver.reset(t, y_end, rhs, roots, restart);
       }
     }
-    std::copy(solver.state(), solver.state() + n, y_end);
+    if (!tail_done) std::copy(solver.state(), solver.state() + n, y_end);
     result.steps = steps;
     // The last sample: the stop itself, unless it falls on the sampling grid.
     if (reason == StopReason::at_rest) y_end[kSpeed] = 0;  // the root, not its round-off

@@ -539,6 +539,7 @@ TEST(TrajectoryBounded, MaxStepsThrowsNumericalError) {
   TrajectoryOptions options;
   options.max_steps = 10;
   options.t_max_s = 1;
+  options.closed_form_tail = false;  // the bound applies to the integrated run
   EXPECT_THROW(model.solve(impact(150, 80), options), soilpen::NumericalError);
   // The same run with the default bound completes.
   options.max_steps = TrajectoryOptions{}.max_steps;
@@ -570,6 +571,114 @@ TEST(TrajectoryForceHistory, AtRestLastSampleHoldsStaticForce) {
   ASSERT_FALSE(result.history.empty());
   EXPECT_NEAR(result.history.back().force_N, kArea * R, 1e-9 * kArea * R);
   EXPECT_EQ(result.history.back().velocity_mps, 0.0);
+}
+
+}  // namespace
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// The closed-form tail (TrajectoryOptions::closed_form_tail, the exact Riccati solution once
+// the force depends on the speed alone) against CVODE integrating the same tail
+// (closed_form_tail = false), both at rel_tol 1e-12. Laws giving each sign of s = alpha/gamma - b^2
+// (R > 0: s > 0; R = 0 with gravity: s < 0, a terminal speed), stops at 2.5 m/s, at rest
+// (v = 0, R > 0) and at t_max; the trainer's ogive, a flat nose, and the trainer with its
+// cap. Path, time, final speed, soil work (the closed form takes it from the work-energy
+// identity, CVODE integrates F v), the filtered peak and every history sample (time, path,
+// speed, force) agree within 1e-8 relative (floors 1e-12 m, 1e-9 m/s): the integrated run's
+// own error at rel_tol 1e-12 is far below that, a wrong formula far above.
+TEST(TrajectoryClosedFormTail, MatchesIntegratedTail) {
+  struct LawCase {
+    double R, B, C, stop;
+  };
+  const LawCase laws[] = {
+      {0, 0.82, 7.9e4, 2.5}, {2e6, 1.1, 0, 2.5}, {2e6, 1.1, 5e4, 0}, {0, 1.1, 0, 2.5}};
+  Imitator with_cap =
+      soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
+  const Imitator bodies[] = {trainer_imitator(), flat_imitator(), with_cap};
+  double worst = 0;
+  int tails = 0;
+  for (const Imitator& body : bodies) {
+    for (const LawCase& lc : laws) {
+      const PenetrationModel model(body, make_law(lc.R, lc.B, lc.C));
+      for (double v0 : {10.0, 45.0, 150.0}) {
+        for (double angle : {30.0, 90.0}) {
+          TrajectoryOptions options;
+          options.stop_velocity_mps = lc.stop;
+          options.record_history = true;
+          options.t_max_s = 0.05;
+          options.rel_tol = 1e-12;  // both: the entry before the tail is the same run
+          const TrajectoryResult fast = model.solve(impact(v0, angle), options);
+          options.closed_form_tail = false;
+          const TrajectoryResult ref = model.solve(impact(v0, angle), options);
+          SCOPED_TRACE(testing::Message() << body.name << " R " << lc.R << " C " << lc.C << " stop "
+                                          << lc.stop << " V0 " << v0 << " angle " << angle);
+          tails += fast.steps < ref.steps;
+          EXPECT_EQ(fast.stop_reason, ref.stop_reason);
+          // |a - b| <= 1e-8 |b| + floor, the floors 10 x CVODE's absolute tolerances.
+          auto check = [&](const char* what, double a, double b, double floor) {
+            const double e = std::abs(a - b) / (1e-8 * std::abs(b) + floor);
+            worst = std::max(worst, e);
+            EXPECT_LE(e, 1.0) << what << " " << a << " vs " << b;
+          };
+          check("path", fast.path_m, ref.path_m, 1e-8);
+          // At rest the integrated stop time is off by up to ~4e-10 s (seen at rel_tol 1e-12,
+          // not at 1e-11 or 1e-13): the force jumps to 0 at v = 0, which the integrator steps
+          // across before it locates the root; hence the floor 1e-9 s there.
+          const double time_floor = lc.stop == 0 ? 1e-9 : 1e-10;
+          check("time", fast.time_s, ref.time_s, time_floor);
+          check("speed", fast.final_velocity_mps, ref.final_velocity_mps, 1e-8);
+          check("work", fast.soil_work_J, ref.soil_work_J, 1e-8 * fast.impact_energy_J);
+          check("peak", fast.peak_force_N, ref.peak_force_N, 0);
+          check("filtered peak", fast.peak_force_filtered_N, ref.peak_force_filtered_N, 0);
+          EXPECT_LT(fast.energy_balance_rel_error, 1e-8);
+          ASSERT_EQ(fast.history.size(), ref.history.size());
+          for (std::size_t i = 0; i < fast.history.size(); ++i) {
+            const auto &a = fast.history[i], &b = ref.history[i];
+            check("sample time", a.t_s, b.t_s, time_floor);
+            check("sample path", a.path_m, b.path_m, 1e-8);
+            check("sample speed", a.velocity_mps, b.velocity_mps, 1e-8);
+            check("sample force", a.force_N, b.force_N, 1e-8 * fast.peak_force_N);
+          }
+          if (fast.cap) {
+            check("cap energy", fast.cap->energy_J, ref.cap->energy_J, 1e-12);
+            check("face peak", fast.cap->peak_face_force_N, ref.cap->peak_face_force_N, 0);
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(tails, 50);  // the closed form did take over in most runs
+  std::printf("  closed-form tail vs CVODE: worst |diff| / tolerance %.2f (%d tails)\n", worst,
+              tails);
+}
+
+// The degenerate tail s = 0 (double root of the force balance): a flat nose without gravity
+// and C = 2 sqrt(R B rho) has F = c2 (v + b)^2, b = C/(2 B rho), so m dv/dt = -c2 (v + b)^2:
+// 1/(v + b) = 1/(V0 + b) + c2 t/m and P = (m/c2) ln((V0 + b)/(v + b)) - b t. Also s of either
+// sign at 1e-9 of b^2 (C scaled by 1 -+ 5e-10), where the tan/tanh ratios take their series:
+// those stay within 1e-8 of the double-root result (the perturbation itself moves time and
+// path by ~5e-10; a formula dividing by the tiny k would be far off). Tolerance 1e-10
+// relative at s = 0 (all closed forms, no integrator).
+TEST(TrajectoryClosedFormTail, DegenerateDoubleRoot) {
+  const double R = 2e6, B = 1.1;
+  for (double scale : {1.0, 1 - 5e-10, 1 + 5e-10}) {
+    const double C = 2 * std::sqrt(R * B * kRho) * scale;
+    const PenetrationModel model(flat_imitator(), make_law(R, B, C));
+    const double c2 = kArea * B * kRho, b = C / (2 * B * kRho);
+    for (double stop : {0.0, 2.5}) {
+      const double v0 = 45;
+      const TrajectoryResult r = model.solve(impact(v0), closed_form_options(stop));
+      const double time = kMass / c2 * (1 / (stop + b) - 1 / (v0 + b));
+      const double path = kMass / c2 * std::log((v0 + b) / (stop + b)) - b * time;
+      SCOPED_TRACE(testing::Message() << "scale " << scale << " stop " << stop);
+      EXPECT_EQ(r.steps, 0);  // all in closed form
+      const double tolerance = scale == 1.0 ? 1e-10 : 1e-8;
+      EXPECT_LT(rel_err(r.time_s, time), tolerance);
+      EXPECT_LT(rel_err(r.path_m, path), tolerance);
+      EXPECT_EQ(r.final_velocity_mps, stop);
+    }
+  }
 }
 
 }  // namespace

@@ -73,6 +73,9 @@ class NoseGeometry {
   /// the tip; the tip disc, if any, is not included), all of it wetted, at axial speed v.
   double axial_force_between(const ResistanceLaw& law, double s_from_m, double s_to_m,
                              double speed_mps) const;
+  /// The cumulative load moments G_0, G_1, G_2 at embedment z (the tip disc not included),
+  /// as used by axial_force_fast: constant (the whole nose) for z >= nose length.
+  void load_moments(double embedment_m, double g[3]) const { moments_at(embedment_m, g); }
   /// Area weight pi r0^2 of a flat tip disc (0 for a pointed nose).
   double tip_disc_area_m2() const { return tip_disc_weight_; }
   /// First station at which the profile radius reaches r (0 if the tip is at least r).

@@ -39,6 +39,11 @@ struct TrajectoryOptions {
   CfcFilterOptions filter;
   bool record_history = false;  ///< keep the sampled history in the result
   bool use_cap = true;          ///< false: the rigid nose alone, even if a cap is given
+  /// Once the nose is fully embedded (and a cap no longer crushes) the force depends on the
+  /// speed alone, F = c0 + c1 v + c2 v^2, and the rest of the run has an exact closed form
+  /// (used when c2 > 0 and the body decelerates there). false: CVODE integrates the whole
+  /// run (the tests compare the two).
+  bool closed_form_tail = true;
   bool valid() const;
 };
 
