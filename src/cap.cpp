@@ -1,6 +1,7 @@
 #include "soilpen/cap.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace soilpen {
@@ -69,8 +70,43 @@ double CapCrushLaw::static_resistance_zone(int zone) const {
 double CapCrushLaw::resistance(int zone, double crush_rate) const {
   if (zone < 0 || zone >= 3) return 0;
   if (!(crush_rate > 0)) return static_load_[zone];
-  return static_load_[zone] *
-         (1 + std::pow(crush_rate * rate_scale_[zone], 1.0 / spec_.cowper_symonds_q));
+  const double x = crush_rate * rate_scale_[zone];
+  // q = 4 (aluminium) and q = 2 by square roots: same value (to the last bit or so), several
+  // times cheaper than pow, and this is inside the crush-rate root of every right-hand side.
+  const double q = spec_.cowper_symonds_q;
+  const double factor = q == 4   ? std::sqrt(std::sqrt(x))
+                        : q == 2 ? std::sqrt(x)
+                                 : std::pow(x, 1 / q);
+  return static_load_[zone] * (1 + factor);
+}
+
+// h(vc) = A sigma_n(v - vc) - P(vc) is decreasing, h(0) > 0, h(v) < 0: safeguarded Newton,
+// a step that leaves the bracket [lo, hi] kept by the signs of h replaced by bisection, run
+// until the step is below 4 ulp, so that the result is a smooth function of v for the
+// integrator (a root stopped at a tolerance jitters there). The bracket is updated before the
+// safeguard is applied, so a bisection step is a real step (not the point just evaluated).
+double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& soil, double v,
+                               double start) const {
+  if (zone < 0 || zone >= 3 || !(v > 0)) return 0;
+  const double p_static = static_load_[zone];
+  if (face_area * soil.normal_stress(v) <= p_static) return 0;
+  const double rho_b2 = 2 * soil.inertial_B * soil.density_kg_m3;
+  const double inv_q = 1.0 / spec_.cowper_symonds_q;
+  double lo = 0, hi = v;
+  double vc = start > 0 && start < v ? start : 0.5 * v;
+  for (int it = 0; it < 200; ++it) {
+    const double p = resistance(zone, vc);
+    const double value = face_area * soil.normal_stress(v - vc) - p;
+    // h' = -A sigma_n'(v - vc) - P'(vc), P' = (P - P_s)/(q vc) for Cowper-Symonds.
+    const double dp = (p - p_static) * inv_q / vc;
+    const double slope = -face_area * (rho_b2 * (v - vc) + soil.linear_Pa_s_per_m) - dp;
+    (value > 0 ? lo : hi) = vc;
+    double next = vc - value / slope;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - vc) <= 4 * std::numeric_limits<double>::epsilon() * vc) return next;
+    vc = next;
+  }
+  return vc;  // 200 bisections would have reached the last bit long before
 }
 
 }  // namespace soilpen

@@ -80,37 +80,9 @@ struct CapForces {
 };
 
 // Massless face: A_f sigma_n(v - v_c) = resistance(zone, v_c) while crushing (v_c > 0).
-double crush_rate(const CapCoupling& cap, const ResistanceLaw& soil, int zone, double v) {
-  if (zone >= 3 || !(v > 0)) return 0;
-  const double drive = cap.face_area * soil.normal_stress(v);
-  if (drive <= cap.law.static_resistance_zone(zone)) return 0;
-  // h(vc) = A sigma_n(v - vc) - P(vc): decreasing, h(0) > 0, h(v) < 0. Bisection to a
-  // 1/4096 bracket, then Newton to convergence at the last bits: the result must be a
-  // smooth function of v for the integrator (a root stopped at a tolerance jitters there).
-  auto h = [&](double vc) {
-    return cap.face_area * soil.normal_stress(v - vc) - cap.law.resistance(zone, vc);
-  };
-  double lo = 0, hi = v;
-  for (int it = 0; it < 12; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (h(mid) > 0 ? lo : hi) = mid;
-  }
-  const double rho_b2 = 2 * soil.inertial_B * soil.density_kg_m3;
-  const double inv_q = 1.0 / cap.law.spec().cowper_symonds_q;
-  double vc = 0.5 * (lo + hi);
-  for (int it = 0; it < 20; ++it) {
-    const double value = h(vc);
-    // h' = -A sigma_n'(v - vc) - P'(vc), P' = (P - P_s)/(q vc) for Cowper-Symonds.
-    const double p = cap.law.resistance(zone, vc);
-    const double dp = (p - cap.law.static_resistance_zone(zone)) * inv_q / vc;
-    const double slope = -cap.face_area * (rho_b2 * (v - vc) + soil.linear_Pa_s_per_m) - dp;
-    double next = vc - value / slope;
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    (value > 0 ? lo : hi) = vc;
-    if (std::abs(next - vc) <= 4 * std::numeric_limits<double>::epsilon() * vc) return next;
-    vc = next;
-  }
-  return vc;
+double crush_rate(const CapCoupling& cap, const ResistanceLaw& soil, int zone, double v,
+                  double start = 0) {
+  return cap.law.crush_rate(zone, cap.face_area, soil, v, start);
 }
 
 // The motion once the force depends on the speed alone, F = c0 + c1 v + c2 v^2 (v > 0, c2 > 0),
@@ -208,11 +180,13 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   // Cap mode, changed only at roots (so the right-hand side is smooth between them).
   bool bottomed = false;
   auto cap_zone = [&](double crush) { return bottomed ? 3 : cap->law.zone_at(crush); };
+  double last_crush_rate = 0;  // Newton's first guess for the next crush rate
   auto cap_forces = [&](const double* y) {
     CapForces f;
     const double z = y[kPath], v = y[kSpeed], crush = y[kCrush];
     if (z < 0) return f;
-    f.crush_rate = crush_rate(*cap, law_, cap_zone(crush), v);
+    f.crush_rate = crush_rate(*cap, law_, cap_zone(crush), v, last_crush_rate);
+    if (f.crush_rate > 0) last_crush_rate = f.crush_rate;
     f.face = cap->face_area * law_.normal_stress(v - f.crush_rate);
     const double body_wet = z - (cap->stroke - crush);  // embedment behind the face station
     if (body_wet >= 0) {

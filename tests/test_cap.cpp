@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "soilpen/cap.hpp"
 #include "soilpen/trajectory.hpp"
@@ -43,6 +45,54 @@ ResistanceLaw sand() {
   law.linear_Pa_s_per_m = 7.9e4;
   law.density_kg_m3 = 1700;
   return law;
+}
+
+// The crush rate solves the massless-face balance A sigma_n(v - vc) = P(vc) in (0, v):
+// against a 200-step bisection in long double, within 1e-12 relative plus the problem's own
+// condition near the threshold, 16 eps P_s/(A sigma_n(v) - P_s) (vc ~ ((A sigma_n - P_s)/
+// P_s)^4: four times the relative rounding of that difference), for every zone, speeds
+// from just above the crush threshold v* (A sigma_n(v*) = P_s; v = v* (1 + 10^-k), k = 12..1,
+// where vc is tiny and the rate term dominates) to 100 m/s, and first guesses 0, 1e-9 v,
+// 0.5 v, 0.999 v. Below the threshold it is exactly 0. (Before this test a first Newton step
+// leaving the bisection bracket returned the bracket's midpoint unconverged: 8.4e-4 m/s for
+// a root of 5.3e-7 m/s just above the threshold.)
+TEST(CapCrushLaw, CrushRateBalancesTheFace) {
+  const CapCrushLaw law(test_cap());
+  const ResistanceLaw soil = sand();
+  const double area = 0.25 * std::numbers::pi * 0.030 * 0.030;
+  for (int zone = 0; zone < 3; ++zone) {
+    const double ps = law.static_resistance_zone(zone);
+    const double a = area * soil.inertial_B * soil.density_kg_m3, b = area * soil.linear_Pa_s_per_m;
+    const double v_star = (-b + std::sqrt(b * b + 4 * a * (ps - area * soil.static_Pa))) / (2 * a);
+    ASSERT_GT(v_star, 0);
+    EXPECT_EQ(law.crush_rate(zone, area, soil, v_star * (1 - 1e-9)), 0.0);
+    std::vector<double> speeds;
+    for (int k = 12; k >= 1; --k) speeds.push_back(v_star * (1 + std::pow(10.0, -k)));
+    for (double v = 2 * v_star; v < 100; v *= 1.5) speeds.push_back(v);
+    for (double v : speeds) {
+      auto h = [&](long double vc) {
+        const long double vn = v - vc;
+        return area * (soil.static_Pa + soil.inertial_B * soil.density_kg_m3 * vn * vn +
+                       soil.linear_Pa_s_per_m * vn) -
+               law.resistance(zone, static_cast<double>(vc));
+      };
+      long double lo = 0, hi = v;
+      for (int i = 0; i < 200; ++i) {
+        const long double mid = 0.5L * (lo + hi);
+        (h(mid) > 0 ? lo : hi) = mid;
+      }
+      const double reference = static_cast<double>(0.5L * (lo + hi));
+      ASSERT_GT(reference, 0) << v;
+      const double excess = area * soil.normal_stress(v) - ps;
+      const double tolerance = 1e-12 + 16 * std::numeric_limits<double>::epsilon() * ps / excess;
+      for (double start : {0.0, 1e-9 * v, 0.5 * v, 0.999 * v}) {
+        const double vc = law.crush_rate(zone, area, soil, v, start);
+        EXPECT_LT(std::abs(vc - reference), tolerance * reference)
+            << "zone " << zone << " v " << v << " start " << start << ": " << vc << " vs "
+            << reference;
+      }
+    }
+  }
 }
 
 // sigma0 = sigma_y + E_p eps_r, E_p = E E_t/(E - E_t); P_i = (1 + mu_bc) k sigma0 (t - d)^1.5

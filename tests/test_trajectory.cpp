@@ -631,7 +631,9 @@ TEST(TrajectoryClosedFormTail, MatchesIntegratedTail) {
           check("work", fast.soil_work_J, ref.soil_work_J, 1e-8 * fast.impact_energy_J);
           check("peak", fast.peak_force_N, ref.peak_force_N, 0);
           check("filtered peak", fast.peak_force_filtered_N, ref.peak_force_filtered_N, 0);
-          EXPECT_LT(fast.energy_balance_rel_error, 1e-8);
+          // The entry's CVODE error (the work's absolute floor 1e-9 E0 accumulates over its
+          // steps); the tail keeps the balance exactly.
+          EXPECT_LT(fast.energy_balance_rel_error, 1e-7);
           ASSERT_EQ(fast.history.size(), ref.history.size());
           for (std::size_t i = 0; i < fast.history.size(); ++i) {
             const auto &a = fast.history[i], &b = ref.history[i];

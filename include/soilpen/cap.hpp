@@ -44,6 +44,8 @@
 
 #include <array>
 
+#include "soilpen/resistance_law.hpp"
+
 namespace soilpen {
 
 struct CapZone {
@@ -88,6 +90,12 @@ class CapCrushLaw {
   double static_resistance_zone(int zone) const;
   /// Dynamic resistance at crush rate v_c >= 0 (Cowper-Symonds factor).
   double resistance(int zone, double crush_rate_mps) const;
+  /// Crush rate v_c of the massless face of area A_f on soil `soil` at body speed v: the root
+  /// of A_f sigma_n(v - v_c) = resistance(zone, v_c) in (0, v), 0 when A_f sigma_n(v) does
+  /// not exceed the zone's static resistance (or zone 3). Converged to the last bits (a
+  /// smooth function of v, whatever the first guess `start`, e.g. the previous rate).
+  double crush_rate(int zone, double face_area_m2, const ResistanceLaw& soil, double speed_mps,
+                    double start = 0) const;
   /// Crush at the end of zone i (cumulative stroke).
   double zone_end_m(int zone) const { return zone_end_[zone]; }
   double flow_stress_Pa() const { return flow_stress_; }
