@@ -58,6 +58,10 @@ OdeSolver::OdeSolver(int dimension, int root_count, OdeMethod method)
       method_(method) {
   check(SUNContext_Create(nullptr, &impl_->context), "SUNContext_Create", "");
   impl_->y = N_VNew_Serial(dimension, impl_->context);
+  // Fused vector operations (one call for a linear combination of the Nordsieck columns
+  // instead of a chain of N_VLinearSum calls): on these 3-8 component systems the per-call
+  // overhead is most of CVODE's cost per step. The integrators clone y, so they inherit it.
+  if (impl_->y) N_VEnableFusedOps_Serial(impl_->y, SUNTRUE);
   impl_->abs_tol = N_VNew_Serial(dimension, impl_->context);
   impl_->work = N_VNew_Serial(dimension, impl_->context);
   if (method_ == OdeMethod::cvode_adams) impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);

@@ -5,8 +5,14 @@
 // depth = z sin(theta). Integrated with SUNDIALS CVODE; root-finding stops it at the stop
 // velocity (2.5 m/s by default, as in the study's FE runs), and restarts the integrator at
 // the force kink where the nose becomes fully embedded. t_max bounds the physical time.
+// From full embedment on (the cap no longer crushing) the force is c0 + c1 v + c2 v^2 and
+// the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail), so
+// CVODE integrates only the entry (and the crush): ~55 steps rigid, ~83 with the cap at
+// 45 m/s, 80 deg; 0.86 M / 1.75 M instructions per solve (callgrind), about 105 / 240 us on
+// the idle 2-core EPYC scaled from the 262 / 683 us measured before (README, Benchmarks).
 // CVODE's Adams method was measured faster than ARKODE's ERK (Verner 8(5,6)) here at equal
-// accuracy: 117 vs 138 steps and 206 vs 405 us per solve at rel_tol 1e-8 (45 m/s, 80 deg).
+// accuracy: 117 vs 138 steps and 206 vs 405 us per solve at rel_tol 1e-8 (45 m/s, 80 deg,
+// whole run, before the closed-form tail).
 #pragma once
 
 #include <optional>
