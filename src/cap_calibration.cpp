@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlopt.hpp>
 #include <stdexcept>
 
+#include "soilpen/fit.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/trajectory.hpp"
 
@@ -101,8 +101,6 @@ struct CalibrationProblem {
   const Imitator* base;
   const ResistanceLaw* law;
   const CapCalibrationOptions* options;
-  int evaluations = 0;
-  std::exception_ptr error;
 
   // x = (collapse coefficient, face diameter mm, zone strokes mm x3, zone thicknesses mm x3)
   CapSpec spec_for(const std::vector<double>& x) const {
@@ -131,25 +129,13 @@ struct CalibrationProblem {
   }
 };
 
-double calibration_objective(const std::vector<double>& x, std::vector<double>&, void* data) {
-  auto* p = static_cast<CalibrationProblem*>(data);
-  ++p->evaluations;
-  try {
-    const Imitator imitator = p->imitator_for(x);
-    return evaluate_study_checks(imitator, *p->law, p->options->checks).total_violation();
-  } catch (const NumericalError&) {
-    p->error = std::current_exception();
-    throw nlopt::forced_stop();
-  }
-}
-
 }  // namespace
 
 CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
                              const CapCalibrationOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("calibrate_cap: the imitator has no cap");
   if (!options.valid()) throw std::invalid_argument("CapCalibrationOptions: invalid");
-  CalibrationProblem problem{&imitator, &law, &options, 0, nullptr};
+  const CalibrationProblem problem{&imitator, &law, &options};
   const double max_face_mm = 0.98 * imitator.diameter_m * 1e3;
   CapCalibration out;
   out.free_names = {"collapse_coefficient", "face_diameter_mm",    "zone_stroke_mm[0]",
@@ -167,46 +153,32 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
                         std::clamp(imitator.cap->zones[2].stroke_m * 1e3, 0.1, 1.0)};
   for (int i = 0; i < 3; ++i)
     x.push_back(std::clamp(imitator.cap->zones[i].thickness_m * 1e3, min_t_mm, 2.0));
-  double value = 0;
-  nlopt::srand(options.seed);
-  // Both stages: the same bounds and objective, stopping early when all six are met.
-  auto stage = [&](nlopt::algorithm algorithm, int evaluations) {
-    nlopt::opt opt(algorithm, static_cast<unsigned>(x.size()));
-    opt.set_lower_bounds(out.lower);
-    opt.set_upper_bounds(out.upper);
-    opt.set_min_objective(calibration_objective, &problem);
-    opt.set_maxeval(evaluations);
-    opt.set_stopval(0);
-    return opt;
-  };
-  nlopt::opt global = stage(nlopt::GN_CRS2_LM, options.global_evaluations);
-  try {
-    global.optimize(x, value);
-  } catch (const nlopt::forced_stop&) {
-    std::rethrow_exception(problem.error);
-  } catch (const std::exception&) {
-    // CRS stopped on its own criteria; x holds the best point.
-  }
-  nlopt::result result = nlopt::MAXEVAL_REACHED;
-  if (options.local_evaluations > 0 && value > 0) {
-    nlopt::opt local = stage(nlopt::LN_BOBYQA, options.local_evaluations);
-    local.set_xtol_rel(1e-6);
-    try {
-      result = local.optimize(x, value);
-    } catch (const nlopt::forced_stop&) {
-      std::rethrow_exception(problem.error);
-    } catch (const std::exception&) {
-      result = nlopt::FAILURE;
-    }
-  } else if (value == 0) {
-    result = nlopt::STOPVAL_REACHED;
-  }
+  // Through the fitting core: GN_CRS2_LM (seeded) then LN_BOBYQA, the same bounds and
+  // objective, stopping early when all six are met (total violation 0).
+  std::vector<FreeConstant> constants;
+  for (std::size_t j = 0; j < x.size(); ++j)
+    constants.push_back({out.free_names[j], x[j], out.lower[j], out.upper[j], 1.0});
+  OptimizerOptions optimizer;
+  optimizer.global = GlobalMethod::crs2_lm;
+  optimizer.global_evaluations = options.global_evaluations;
+  optimizer.local_evaluations = options.local_evaluations;
+  optimizer.local_xtol_rel = 1e-6;
+  optimizer.stop_value = 0;
+  optimizer.seed = options.seed;
+  const OptimizationReport report = minimize(
+      constants,
+      [&](const std::vector<double>& values) {
+        const Imitator candidate = problem.imitator_for(values);
+        return evaluate_study_checks(candidate, law, options.checks).total_violation();
+      },
+      optimizer);
+  x = report.values;
   const Imitator best = problem.imitator_for(x);
   out.cap = *best.cap;
   out.checks = evaluate_study_checks(best, law, options.checks);
   out.objective = out.checks.total_violation();
-  out.evaluations = problem.evaluations;
-  out.nlopt_result = nlopt_result_to_string(static_cast<nlopt_result>(result));
+  out.evaluations = report.evaluations;
+  out.nlopt_result = report.local_result.empty() ? report.global_result : report.local_result;
   out.free_values = x;
   return out;
 }

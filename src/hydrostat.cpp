@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nlopt.hpp>
 #include <stdexcept>
 
+#include "soilpen/fit.hpp"
 #include "soilpen/io.hpp"
 
 namespace soilpen {
@@ -53,91 +53,32 @@ double HydrostatLaw::strain_at(double pressure_Pa) const {
   return e;
 }
 
-namespace {
-
-struct FitData {
-  const std::vector<double>* strain;
-  const std::vector<double>* pressure;
-  double scale;
-  int evaluations = 0;
-};
-
-HydrostatLaw law_from(const std::vector<double>& x, double max_strain) {
-  // x = (log10 K0, locking strain as a multiple of the largest data strain, exponent)
-  HydrostatLaw law;
-  law.initial_modulus_Pa = std::pow(10.0, x[0]);
-  law.locking_strain = x[1] * max_strain;
-  law.exponent = x[2];
-  return law;
-}
-
-double objective(const std::vector<double>& x, std::vector<double>&, void* data) {
-  auto* d = static_cast<FitData*>(data);
-  ++d->evaluations;
-  const double max_strain = d->strain->back();
-  const HydrostatLaw law = law_from(x, max_strain);
-  double sum = 0;
-  for (std::size_t i = 0; i < d->strain->size(); ++i) {
-    const double r = (law.pressure((*d->strain)[i]) - (*d->pressure)[i]) / d->scale;
-    sum += r * r;
-  }
-  return std::isfinite(sum) ? sum : 1e30;
-}
-
-}  // namespace
-
 HydrostatFit fit_hydrostat(const HydrostatCurve& curve) {
   const std::size_t n = curve.pressure_Pa.size();
   if (n < 2 || curve.ln_volume_ratio.size() != n)
     throw InputError(curve.source, 0, "", "a hydrostat of at least 2 points");
-  std::vector<double> strain(n), pressure(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    strain[i] = -curve.ln_volume_ratio[i];
-    pressure[i] = curve.pressure_Pa[i];
-  }
-  const double max_strain = strain.back();
-  const double max_pressure = pressure.back();
-  if (!(max_strain > 0 && max_pressure > 0))
+  if (!(curve.ln_volume_ratio.back() < 0 && curve.pressure_Pa.back() > 0))
     throw InputError(curve.source, 0, "", "a hydrostat with compression > 0");
-
-  FitData data{&strain, &pressure, max_pressure};
-  const double secant = max_pressure / max_strain;
-  // Bounds: K0 from 1e-3 to 10 x the secant modulus; lock beyond the last point (up to 20 x
-  // its strain, i.e. effectively no lock); exponent 0.01..20.
-  const std::vector<double> lower{std::log10(secant) - 3, 1.0 + 1e-6, 0.01};
-  const std::vector<double> upper{std::log10(secant) + 1, 20.0, 20.0};
-
-  // Global stage (deterministic DIRECT-L) then a local polish (BOBYQA).
-  nlopt::opt global(nlopt::GN_DIRECT_L, 3);
-  global.set_lower_bounds(lower);
-  global.set_upper_bounds(upper);
-  global.set_min_objective(objective, &data);
-  global.set_maxeval(3000);
-  std::vector<double> x{std::log10(secant), 2.0, 1.0};
-  double value = 0;
-  try {
-    global.optimize(x, value);
-  } catch (const std::exception&) {
-    // DIRECT may stop by its own criteria; x holds the best point found.
-  }
-  nlopt::opt local(nlopt::LN_BOBYQA, 3);
-  local.set_lower_bounds(lower);
-  local.set_upper_bounds(upper);
-  local.set_min_objective(objective, &data);
-  local.set_xtol_rel(1e-12);
-  local.set_ftol_abs(1e-20);
-  local.set_maxeval(20000);
-  nlopt::result result;
-  try {
-    result = local.optimize(x, value);
-  } catch (const std::exception& e) {
-    throw NumericalError(std::string("hydrostat fit failed: ") + e.what());
-  }
+  const LeastSquaresProblem problem = hydrostat_problem(curve);
+  // Global stage (deterministic DIRECT-L) then a local polish (BOBYQA), through the fitting
+  // core; `soilpen fit hydrostat` adds the uncertainties with fit_least_squares.
+  OptimizerOptions options;
+  options.global = GlobalMethod::direct_l;
+  options.global_evaluations = 3000;
+  options.local_evaluations = 20000;
+  options.local_xtol_rel = 1e-12;
+  const OptimizationReport report = minimize(
+      problem.constants,
+      [&](const std::vector<double>& values) { return weighted_sum_of_squares(problem, values); },
+      options);
+  std::vector<double> strain(n), pressure(curve.pressure_Pa);
+  for (std::size_t i = 0; i < n; ++i) strain[i] = -curve.ln_volume_ratio[i];
+  const double max_strain = strain.back();
 
   HydrostatFit fit;
-  fit.law = law_from(x, max_strain);
-  fit.evaluations = data.evaluations;
-  fit.nlopt_result = nlopt_result_to_string(static_cast<nlopt_result>(result));
+  fit.law = hydrostat_law_from(report.values);
+  fit.evaluations = report.evaluations;
+  fit.nlopt_result = report.local_result;
   double sum2 = 0, max_abs = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = fit.law.pressure(strain[i]) - pressure[i];

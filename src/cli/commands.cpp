@@ -21,6 +21,7 @@
 #include "soilpen/cavity_expansion.hpp"
 #include "soilpen/hydrostat.hpp"
 #include "soilpen/imitator.hpp"
+#include "soilpen/fit.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/resistance_law.hpp"
 #include "soilpen/soil.hpp"
@@ -358,8 +359,17 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
       args.imitator_file.empty() ? default_imitator() : args.imitator_file;
 
   const Soil soil = read_soil(soil_file);
-  const Imitator imitator = read_imitator(imitator_file);
-  const SoilLaw soil_law = derive_soil_law(soil);
+  Imitator imitator = read_imitator(imitator_file);
+  SoilLaw soil_law;
+  if (args.fit_file.empty()) {
+    soil_law = derive_soil_law(soil);
+  } else {
+    // A fitted record replaces the soil's law (and the friction, when it was fitted).
+    const FitRecord fit = read_fit_record(args.fit_file);
+    soil_law.law = fit.law;
+    soil_law.from_override = true;
+    if (fit.friction_soil) imitator.friction_soil = *fit.friction_soil;
+  }
   require_finite(law_json(soil_law), "law");
 
   if (args.stop_velocity_mps == 0 && !(soil_law.law.static_Pa > 0)) {
@@ -385,6 +395,7 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
     impact.angle_deg = args.angle_deg;
     TrajectoryResult r = model.solve(impact, options);
     json record = result_json(r, soil_law, soil_file, imitator_file, options);
+    if (!args.fit_file.empty()) record["law"]["source"] = "fit record " + args.fit_file;
     add_cap_json(record, r);
     require_finite(record, fmt::format("velocity {} m/s", v));
     records.push_back(std::move(record));
@@ -417,7 +428,9 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   head.row("soil", fmt::format("{} ({})", soil.name, soil_file));
   head.row("imitator", fmt::format("{} ({}, {} kg, {} mm)", imitator.name, imitator_file,
                                    num(imitator.mass_kg), num(imitator.diameter_m * 1e3)));
-  head.row("law", law_summary(soil_law));
+  head.row("law", args.fit_file.empty() ? law_summary(soil_law)
+                                        : law_summary(soil_law) + " from fit record " +
+                                              args.fit_file);
   head.row("stop at", fmt::format("{} or t = {}", num(args.stop_velocity_mps, "m/s"),
                                   num(args.t_max_s * 1e3, "ms")));
   head.print(out);

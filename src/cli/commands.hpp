@@ -24,6 +24,7 @@ struct SimulateArgs {
   double stop_velocity_mps = 2.5;
   double t_max_s = 0.020;
   std::string history_file;  ///< empty: no history
+  std::string fit_file;      ///< empty: the soil's law; else a fit record's law (--fit)
   bool use_cap = true;       ///< false (--no-cap): ignore the imitator's [cap] table
   std::string model = "1d";  ///< "1d" or "planar" (cli/planar.hpp; no cap, no --plot)
   Format format = Format::text;

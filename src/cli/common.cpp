@@ -3,7 +3,10 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
+#include <ctime>
+#include <filesystem>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
@@ -30,6 +33,32 @@ void require_finite(const nlohmann::ordered_json& value, const std::string& wher
     for (std::size_t i = 0; i < value.size(); ++i) {
       require_finite(value[i], fmt::format("{}[{}]", where, i));
     }
+  }
+}
+
+std::string utc_timestamp() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+nlohmann::ordered_json input_json(const std::string& path) {
+  return nlohmann::ordered_json{{"path", path}, {"sha256", sha256_file(path)}};
+}
+
+void check_output_file(const std::string& option, const std::string& out_file) {
+  namespace fs = std::filesystem;
+  if (out_file.empty()) bad_option(option, "a file name", "an empty string");
+  const fs::path path(out_file);
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) bad_option(option, "a file, not a folder", "'" + out_file + "'");
+  const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  if (!fs::is_directory(folder, ec)) {
+    bad_option(option, "a file in an existing folder",
+               fmt::format("'{}' (no folder '{}')", out_file, folder.string()));
   }
 }
 

@@ -1,11 +1,14 @@
 // `soilpen fit`: fits of model constants, each written as a JSON provenance record to the
-// project's fits/ folder. The first target is `fit cap`: the detonator cap's free constants
-// calibrated to the source study's qualitative results S1-S6 (include/soilpen/cap_calibration.hpp);
-// hydrostat, penetration and force fits are to come.
+// project's fits/ folder: `fit cap` (the detonator cap's free constants calibrated to the
+// source study's results S1-S6, include/soilpen/cap_calibration.hpp), and the data fits
+// `fit hydrostat`, `fit penetration` and `fit force` (include/soilpen/fit.hpp).
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "soilpen/cap_calibration.hpp"
@@ -31,5 +34,39 @@ std::string default_cap_fit_file();
 /// record) to `out`. Bad input throws InputError / std::invalid_argument, a solver failure
 /// NumericalError.
 void run_fit_cap(const FitCapArgs& args, std::ostream& out);
+
+enum class FitTarget { hydrostat, penetration, force };
+
+/// The arguments of `fit hydrostat`, `fit penetration` and `fit force`. An evaluation
+/// budget of -1 takes the target's default.
+struct FitDataArgs {
+  FitTarget target = FitTarget::penetration;
+  std::string data_file;      ///< --data (required)
+  std::string soil_file;      ///< empty: default soil
+  std::string imitator_file;  ///< empty: default imitator
+  std::string out_file;       ///< empty: default_data_fit_file(target, data_file)
+  std::vector<std::string> free{"static_Pa", "inertial_B"};  ///< --free (penetration, force)
+  std::vector<std::string> bounds;  ///< --bound name=lo:hi, overriding the defaults
+  std::string global = "direct_l";
+  std::string local = "bobyqa";
+  int global_evaluations = -1;
+  int local_evaluations = -1;
+  std::uint32_t seed = 20261216;
+  int bootstrap = 0;
+  int threads = 2;
+  bool use_cap = true;  ///< false (--no-cap): the rigid nose
+  double velocity_mps = std::numeric_limits<double>::quiet_NaN();  ///< force: the shot
+  double angle_deg = std::numeric_limits<double>::quiet_NaN();
+  bool filter_data = true;  ///< force: CFC-filter the history before comparing
+  Format format = Format::text;
+  std::string command_line;
+};
+
+/// fits/<target>_<data file stem>.json under SOILPEN_SOURCE_DIR.
+std::string default_data_fit_file(FitTarget target, const std::string& data_file);
+
+/// `soilpen fit hydrostat|penetration|force`: reads the data, fits through the fitting core,
+/// writes the record atomically and prints a summary (text) or the record (json).
+void run_fit_data(const FitDataArgs& args, std::ostream& out);
 
 }  // namespace soilpen::cli

@@ -3,7 +3,9 @@
 // 1 numerical failure (soilpen::NumericalError) or any other error. Errors go to stderr,
 // prefixed "soilpen: error: ".
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <exception>
+#include <memory>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -11,6 +13,7 @@
 
 #include "commands.hpp"
 #include "fit.hpp"
+#include "generate.hpp"
 #include "plot.hpp"
 #include "reliability.hpp"
 #include "soilpen/io.hpp"
@@ -137,6 +140,11 @@ int main(int argc, char** argv) {
   simulate->add_flag("--no-cap", sim_no_cap,
                      "Ignore the imitator's detonator cap ([cap] table): the rigid nose alone, "
                      "no cap outputs");
+  simulate
+      ->add_option("--fit", sim_args.fit_file,
+                   "Use the resistance law (and friction) of a `soilpen fit penetration|force` "
+                   "record instead of the soil's")
+      ->type_name("FILE.json");
   add_format_option(simulate, sim_format, {"text", "json"});
   simulate
       ->add_option("--model", sim_args.model,
@@ -235,7 +243,7 @@ int main(int argc, char** argv) {
   CLI::App* fit = app.add_subcommand(
       "fit",
       "Fit model constants and write a JSON provenance record to the project's fits/ folder. "
-      "Targets: cap.");
+      "Targets: cap, hydrostat, penetration, force.");
   fit->require_subcommand(0, 1);
   soilpen::cli::FitCapArgs fit_cap_args;
   std::string fit_cap_format = "text";
@@ -269,6 +277,116 @@ int main(int argc, char** argv) {
       ->type_name("N");
   add_format_option(fit_cap, fit_cap_format, {"text", "json"});
 
+  // fit hydrostat | penetration | force: the data fits, sharing their options.
+  struct DataFitCommand {
+    CLI::App* app;
+    soilpen::cli::FitDataArgs args;
+    std::string format = "text";
+    bool no_cap = false;
+    bool no_filter = false;
+  };
+  std::vector<std::unique_ptr<DataFitCommand>> data_fits;
+  const auto add_data_fit = [&](soilpen::cli::FitTarget target, const char* name,
+                                const std::string& description, const std::string& data_help) {
+    auto command = std::make_unique<DataFitCommand>();
+    command->args.target = target;
+    CLI::App* sub = fit->add_subcommand(name, description);
+    command->app = sub;
+    soilpen::cli::FitDataArgs& a = command->args;
+    sub->add_option("--data", a.data_file, data_help)->required()->type_name("CSV");
+    sub->add_option("--out", a.out_file,
+                    "Record to write, in an existing folder (default: <source>/fits/" +
+                        std::string(name) + "_<data file stem>.json)")
+        ->type_name("FILE.json");
+    if (target != soilpen::cli::FitTarget::hydrostat) {
+      add_soil_option(sub, a.soil_file);
+      add_imitator_option(sub, a.imitator_file);
+      sub->add_option("--free", a.free,
+                      "Constants to fit: static_Pa, inertial_B, linear_Pa_s_per_m, friction_soil")
+          ->delimiter(',')
+          ->capture_default_str()
+          ->type_name("NAME[,NAME...]");
+      sub->add_option("--bound", a.bounds,
+                      "Bounds of a free constant, overriding the default (repeatable)")
+          ->type_name("NAME=LO:HI");
+      sub->add_option("--threads", a.threads, "Threads for the model's solves (1..256)")
+          ->capture_default_str()
+          ->type_name("T");
+      sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
+    }
+    sub->add_option("--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
+        ->capture_default_str();
+    sub->add_option("--local", a.local, "Local polish: bobyqa, cobyla, neldermead or sbplx")
+        ->capture_default_str();
+    sub->add_option("--global-evals", a.global_evaluations,
+                    "Evaluation budget of the global stage (default: the target's)")
+        ->type_name("N");
+    sub->add_option("--local-evals", a.local_evaluations,
+                    "Evaluation budget of the local polish (default: the target's)")
+        ->type_name("N");
+    sub->add_option("--seed", a.seed, "Seed of the global stage and of the bootstrap")
+        ->capture_default_str()
+        ->type_name("N");
+    sub->add_option("--bootstrap", a.bootstrap,
+                    "Bootstrap resamples (case resampling, warm-started refits; 0: none)")
+        ->capture_default_str()
+        ->type_name("N");
+    add_format_option(sub, command->format, {"text", "json"});
+    data_fits.push_back(std::move(command));
+    return data_fits.back().get();
+  };
+  add_data_fit(soilpen::cli::FitTarget::hydrostat, "hydrostat",
+               "Fit the locking hydrostat p = K0 e / (1 - e/e_lock)^m to compression data.",
+               "Compression data: ln_volume_ratio, pressure_MPa");
+  add_data_fit(soilpen::cli::FitTarget::penetration, "penetration",
+               "Fit resistance-law constants (and optionally friction) to observed depths.",
+               "Observations: velocity_mps, angle_deg, depth_m [, sigma_m, mass_kg, soil, ...]");
+  DataFitCommand* fit_force = add_data_fit(
+      soilpen::cli::FitTarget::force, "force",
+      "Fit resistance-law constants to a contact-force history (t or depth, force), both "
+      "filtered with the same CFC filter before comparison.",
+      "Force history: t_s and/or depth_m, force_N [, sigma_N]");
+  fit_force->app->add_option("--velocity", fit_force->args.velocity_mps, "The shot's impact velocity, m/s")
+      ->required()
+      ->type_name("V");
+  fit_force->app->add_option("--angle", fit_force->args.angle_deg, "The shot's impact angle, degrees")
+      ->required()
+      ->type_name("DEG");
+  fit_force->app->add_flag("--no-filter", fit_force->no_filter,
+                           "Compare the history unfiltered (it is already filtered)");
+
+  // ---- generate --------------------------------------------------------------------------
+  soilpen::cli::GenerateArgs gen_args;
+  bool gen_no_cap = false;
+  CLI::App* generate = app.add_subcommand(
+      "generate",
+      "Generate an observations CSV from the model on a shot design with seeded Gaussian noise "
+      "(labelled as generated; for tests, examples and planning).");
+  add_soil_option(generate, gen_args.soil_file);
+  add_imitator_option(generate, gen_args.imitator_file);
+  generate->add_option("--velocities", gen_args.velocities_mps, "Impact velocities, m/s")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->type_name("V[,V...]");
+  generate->add_option("--angles", gen_args.angles_deg, "Impact angles, degrees")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->type_name("DEG[,DEG...]");
+  generate->add_option("--replicates", gen_args.replicates, "Shots per velocity x angle")
+      ->capture_default_str();
+  generate->add_option("--static-Pa", gen_args.static_Pa, "Law constant R replacing the soil's");
+  generate->add_option("--inertial-B", gen_args.inertial_B, "Law constant B replacing the soil's");
+  generate->add_option("--linear-Pa-s-per-m", gen_args.linear_Pa_s_per_m,
+                       "Law constant C replacing the soil's");
+  generate->add_option("--noise-rel", gen_args.noise_relative, "Relative depth noise (sd)")
+      ->capture_default_str();
+  generate->add_option("--noise-abs-m", gen_args.noise_absolute_m, "Absolute depth noise (sd), m")
+      ->capture_default_str();
+  generate->add_option("--seed", gen_args.seed, "Seed of the noise")->capture_default_str();
+  generate->add_flag("--no-cap", gen_no_cap, "The rigid nose alone (no cap)");
+  generate->add_option("--out", gen_args.out_file, "CSV to write (default: stdout)")
+      ->type_name("FILE.csv");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -294,8 +412,21 @@ int main(int argc, char** argv) {
       fit_cap_args.format = soilpen::cli::parse_format(fit_cap_format, "--format");
       fit_cap_args.command_line = command_line(argc, argv);
       soilpen::cli::run_fit_cap(fit_cap_args, std::cout);
+    } else if (generate->parsed()) {
+      gen_args.use_cap = !gen_no_cap;
+      gen_args.command_line = command_line(argc, argv);
+      soilpen::cli::run_generate(gen_args, std::cout);
+    } else if (const auto it = std::find_if(data_fits.begin(), data_fits.end(),
+                                            [](const auto& c) { return c->app->parsed(); });
+               it != data_fits.end()) {
+      DataFitCommand& c = **it;
+      c.args.format = soilpen::cli::parse_format(c.format, "--format");
+      c.args.use_cap = !c.no_cap;
+      c.args.filter_data = !c.no_filter;
+      c.args.command_line = command_line(argc, argv);
+      soilpen::cli::run_fit_data(c.args, std::cout);
     } else if (fit->parsed()) {
-      std::cerr << "soilpen: error: fit needs a target (cap)\n" << fit->help("soilpen");
+      std::cerr << "soilpen: error: fit needs a target (cap, hydrostat, penetration, force)\n" << fit->help("soilpen");
       return kExitBadInput;
     } else {
       std::cerr << "soilpen: error: a subcommand is required (simulate, table, law or fit)\n"

@@ -1,0 +1,33 @@
+// `soilpen generate`: observation CSVs from the forward model on a shot design, with seeded
+// Gaussian noise, labelled as generated (include/soilpen/synthetic.hpp).
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace soilpen::cli {
+
+struct GenerateArgs {
+  std::string soil_file;      ///< empty: default soil
+  std::string imitator_file;  ///< empty: default imitator
+  std::vector<double> velocities_mps{35, 45, 52, 57};
+  std::vector<double> angles_deg{45, 60, 80};
+  int replicates = 4;
+  /// Law constants replacing the soil's (NaN: keep the soil's).
+  double static_Pa = std::numeric_limits<double>::quiet_NaN();
+  double inertial_B = std::numeric_limits<double>::quiet_NaN();
+  double linear_Pa_s_per_m = std::numeric_limits<double>::quiet_NaN();
+  double noise_relative = 0.02;
+  double noise_absolute_m = 0;
+  std::uint64_t seed = 20261216;
+  bool use_cap = true;
+  std::string out_file;  ///< empty: stdout
+  std::string command_line;
+};
+
+void run_generate(const GenerateArgs& args, std::ostream& out);
+
+}  // namespace soilpen::cli
