@@ -34,10 +34,14 @@ double FreeConstant::from_x(double x) const {
 
 const char* to_string(GlobalMethod method) {
   switch (method) {
-    case GlobalMethod::none: return "none";
-    case GlobalMethod::direct_l: return "direct_l";
-    case GlobalMethod::crs2_lm: return "crs2_lm";
-    case GlobalMethod::mlsl_lds: return "mlsl_lds";
+    case GlobalMethod::none:
+      return "none";
+    case GlobalMethod::direct_l:
+      return "direct_l";
+    case GlobalMethod::crs2_lm:
+      return "crs2_lm";
+    case GlobalMethod::mlsl_lds:
+      return "mlsl_lds";
   }
   return "?";
 }
@@ -53,10 +57,14 @@ GlobalMethod parse_global_method(std::string_view text) {
 
 const char* to_string(LocalMethod method) {
   switch (method) {
-    case LocalMethod::bobyqa: return "bobyqa";
-    case LocalMethod::cobyla: return "cobyla";
-    case LocalMethod::neldermead: return "neldermead";
-    case LocalMethod::sbplx: return "sbplx";
+    case LocalMethod::bobyqa:
+      return "bobyqa";
+    case LocalMethod::cobyla:
+      return "cobyla";
+    case LocalMethod::neldermead:
+      return "neldermead";
+    case LocalMethod::sbplx:
+      return "sbplx";
   }
   return "?";
 }
@@ -74,7 +82,7 @@ bool OptimizerOptions::valid() const {
   return global_evaluations >= 0 && local_evaluations >= 0 &&
          (global != GlobalMethod::none || local_evaluations > 0) &&
          (global == GlobalMethod::none || global_evaluations > 0) && local_xtol_rel >= 0 &&
-         !std::isnan(stop_value);
+         local_ftol_abs >= 0 && !std::isnan(stop_value);
 }
 
 bool LeastSquaresOptions::valid() const {
@@ -88,20 +96,28 @@ namespace {
 
 nlopt::algorithm nlopt_algorithm(GlobalMethod method) {
   switch (method) {
-    case GlobalMethod::direct_l: return nlopt::GN_DIRECT_L;
-    case GlobalMethod::crs2_lm: return nlopt::GN_CRS2_LM;
-    case GlobalMethod::mlsl_lds: return nlopt::G_MLSL_LDS;
-    case GlobalMethod::none: break;
+    case GlobalMethod::direct_l:
+      return nlopt::GN_DIRECT_L;
+    case GlobalMethod::crs2_lm:
+      return nlopt::GN_CRS2_LM;
+    case GlobalMethod::mlsl_lds:
+      return nlopt::G_MLSL_LDS;
+    case GlobalMethod::none:
+      break;
   }
   throw std::logic_error("no NLopt algorithm for GlobalMethod::none");
 }
 
 nlopt::algorithm nlopt_algorithm(LocalMethod method) {
   switch (method) {
-    case LocalMethod::bobyqa: return nlopt::LN_BOBYQA;
-    case LocalMethod::cobyla: return nlopt::LN_COBYLA;
-    case LocalMethod::neldermead: return nlopt::LN_NELDERMEAD;
-    case LocalMethod::sbplx: return nlopt::LN_SBPLX;
+    case LocalMethod::bobyqa:
+      return nlopt::LN_BOBYQA;
+    case LocalMethod::cobyla:
+      return nlopt::LN_COBYLA;
+    case LocalMethod::neldermead:
+      return nlopt::LN_NELDERMEAD;
+    case LocalMethod::sbplx:
+      return nlopt::LN_SBPLX;
   }
   return nlopt::LN_BOBYQA;
 }
@@ -249,6 +265,7 @@ OptimizationReport minimize(const std::vector<FreeConstant>& constants, const Ob
     nlopt::opt local(nlopt_algorithm(options.local), p);
     configure(local, options.local_evaluations);
     local.set_xtol_rel(options.local_xtol_rel);
+    if (options.local_ftol_abs > 0) local.set_ftol_abs(options.local_ftol_abs);
     report.local_result = run_stage(local, scaled, x);
     report.local_evaluations = scaled.evaluations - report.global_evaluations;
   }
@@ -340,7 +357,8 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
   Eigen::VectorXd column_scale(p);
   for (std::size_t j = 0; j < p; ++j) {
     const FreeConstant& c = problem.constants[j];
-    const double magnitude = c.logarithmic ? std::abs(theta[j]) : std::max(std::abs(theta[j]), c.scale);
+    const double magnitude =
+        c.logarithmic ? std::abs(theta[j]) : std::max(std::abs(theta[j]), c.scale);
     const double h = options.jacobian_relative_step * magnitude;
     std::vector<double> plus = theta, minus = theta;
     plus[j] = std::min(theta[j] + h, c.upper);
@@ -373,9 +391,9 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
   const double dof = static_cast<double>(n - p);
   const double s2 = out.chi2 / dof;
   const double t = gsl_cdf_tdist_Pinv(0.5 * (1 + options.confidence), dof);
-  Eigen::MatrixXd covariance = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(p),
-                                                         static_cast<Eigen::Index>(p),
-                                                         std::numeric_limits<double>::quiet_NaN());
+  Eigen::MatrixXd covariance =
+      Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p),
+                                std::numeric_limits<double>::quiet_NaN());
   if (singular_jacobian) {
     out.identifiable = false;
     // The direction the data do not fix: the right singular vector of the smallest value.

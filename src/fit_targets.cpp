@@ -117,13 +117,14 @@ struct ModelAt {
   }
 };
 
-/// Linear interpolation of y(x) at q (x non-decreasing); 0 outside [x.front(), x.back()].
-double interpolate_or_zero(const std::vector<double>& x, const std::vector<double>& y, double q) {
-  if (x.empty() || q < x.front() || q > x.back()) return 0;
-  const auto it = std::upper_bound(x.begin(), x.end(), q);
-  if (it == x.end()) return y.back();
-  const auto k = static_cast<std::size_t>(it - x.begin());
-  if (k == 0) return y.front();
+/// Linear interpolation of y(x) at q (x non-decreasing), held at the end values outside
+/// [x.front(), x.back()]: a model that stops before the data end keeps its last value, so
+/// the misfit stays continuous in the constants as the stop moves past a data point.
+double interpolate_clamped(const std::vector<double>& x, const std::vector<double>& y, double q) {
+  if (x.empty()) return 0;
+  if (q <= x.front()) return y.front();
+  if (q >= x.back()) return y.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), q) - x.begin());
   const double span = x[k] - x[k - 1];
   if (span <= 0) return y[k];
   const double w = (q - x[k - 1]) / span;
@@ -213,7 +214,7 @@ std::vector<double> compared_force(const ForceHistory& history, const CfcFilterO
   std::vector<double> out;
   out.reserve(t.size());
   for (const double ti : t)
-    out.push_back(interpolate_or_zero(grid, filtered, std::min(ti, grid.back())));
+    out.push_back(interpolate_clamped(grid, filtered, std::min(ti, grid.back())));
   return out;
 }
 
@@ -226,12 +227,13 @@ LeastSquaresProblem force_problem(const ForwardSetup& setup, const ForceHistory&
   LeastSquaresProblem problem;
   problem.constants = std::move(constants);
   problem.observed = compared_force(history, setup.trajectory.filter, filter_data);
-  problem.sigma = history.sigma_N.empty() ? std::vector<double>(history.force_N.size(), 1.0)
-                                          : history.sigma_N;
+  problem.sigma =
+      history.sigma_N.empty() ? std::vector<double>(history.force_N.size(), 1.0) : history.sigma_N;
   auto shared_setup = std::make_shared<const ForwardSetup>(setup);
   auto shared_history = std::make_shared<const ForceHistory>(history);
   const std::vector<FreeConstant> free = problem.constants;
-  problem.predict = [shared_setup, shared_history, free, impact](const std::vector<double>& values) {
+  problem.predict = [shared_setup, shared_history, free,
+                     impact](const std::vector<double>& values) {
     const ModelAt at(*shared_setup, free, values);
     TrajectoryOptions options = shared_setup->trajectory;
     options.record_history = true;
@@ -245,7 +247,7 @@ LeastSquaresProblem force_problem(const ForwardSetup& setup, const ForceHistory&
     const std::vector<double>& q = by_time ? shared_history->t_s : shared_history->depth_m;
     std::vector<double> out;
     out.reserve(q.size());
-    for (const double qi : q) out.push_back(interpolate_or_zero(x, force, qi));
+    for (const double qi : q) out.push_back(interpolate_clamped(x, force, qi));
     return out;
   };
   return problem;
@@ -276,12 +278,9 @@ LeastSquaresProblem hydrostat_problem(const HydrostatCurve& curve) {
     const HydrostatLaw law = hydrostat_law_from(values);
     std::vector<double> p;
     p.reserve(strain->size());
-    // Beyond lock the law is infinite: a finite, very large stand-in keeps the optimiser
-    // away from there without a non-finite objective (the bounds keep lock beyond the data).
-    for (const double e : *strain) {
-      const double value = law.pressure(e);
-      p.push_back(std::isfinite(value) ? value : 1e30);
-    }
+    // The bounds keep the locking strain beyond the data, so every pressure is finite
+    // (if huge near lock).
+    for (const double e : *strain) p.push_back(law.pressure(e));
     return p;
   };
   return problem;

@@ -67,9 +67,20 @@ HydrostatFit fit_hydrostat(const HydrostatCurve& curve) {
   options.global_evaluations = 3000;
   options.local_evaluations = 20000;
   options.local_xtol_rel = 1e-12;
+  options.local_ftol_abs = 1e-20;
   const OptimizationReport report = minimize(
       problem.constants,
-      [&](const std::vector<double>& values) { return weighted_sum_of_squares(problem, values); },
+      [&](const std::vector<double>& values) {
+        // Near lock the pressures overflow: such a point is merely bad (1e30), not a
+        // failure, so DIRECT keeps searching.
+        const std::vector<double> p = problem.predict(values);
+        double sum = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const double r = (p[i] - problem.observed[i]) / problem.sigma[i];
+          sum += r * r;
+        }
+        return std::isfinite(sum) ? sum : 1e30;
+      },
       options);
   std::vector<double> strain(n), pressure(curve.pressure_Pa);
   for (std::size_t i = 0; i < n; ++i) strain[i] = -curve.ln_volume_ratio[i];

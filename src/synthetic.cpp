@@ -89,7 +89,8 @@ std::string observations_csv(const ObservationSet& set, const std::vector<std::s
   for (const Observation& o : set.rows) {
     csv += fmt::format("{},{},{},{:.9g}", o.shot, o.velocity_mps, o.angle_deg, o.depth_m);
     if (set.has_sigma) csv += fmt::format(",{:.6g}", o.sigma_m);
-    for (const std::string& name : set.covariate_names) csv += fmt::format(",{}", o.covariates.at(name));
+    for (const std::string& name : set.covariate_names)
+      csv += fmt::format(",{}", o.covariates.at(name));
     csv += "\n";
   }
   return csv;

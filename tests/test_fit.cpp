@@ -25,7 +25,8 @@ std::vector<double> grid(int n, double lo, double hi) {
 LeastSquaresProblem decay_problem(const std::vector<double>& x, const std::vector<double>& y,
                                   double sigma) {
   LeastSquaresProblem p;
-  p.constants = {{"A", 1.0, 0.1, 10.0, 1.0}, {"k", 0.5, 0.01, 5.0, 1.0}, {"c", 0.0, -2.0, 2.0, 1.0}};
+  p.constants = {
+      {"A", 1.0, 0.1, 10.0, 1.0}, {"k", 0.5, 0.01, 5.0, 1.0}, {"c", 0.0, -2.0, 2.0, 1.0}};
   p.observed = y;
   p.sigma.assign(y.size(), sigma);
   p.predict = [x](const std::vector<double>& t) {
@@ -41,7 +42,8 @@ TEST(FitCore, StraightLineMatchesOrdinaryLeastSquaresInClosedForm) {
   // solution, and its standard errors s sqrt((X^T X)^-1) with s^2 = RSS/(n-2).
   const std::vector<double> x = grid(12, 0, 11);
   std::vector<double> y;
-  for (std::size_t i = 0; i < x.size(); ++i) y.push_back(1.5 + 0.7 * x[i] + 0.1 * std::sin(3.0 * i));
+  for (std::size_t i = 0; i < x.size(); ++i)
+    y.push_back(1.5 + 0.7 * x[i] + 0.1 * std::sin(3.0 * i));
   LeastSquaresProblem p;
   p.constants = {{"a", 0, -10, 10, 1}, {"b", 0, -10, 10, 1}};
   p.observed = y;
@@ -87,8 +89,8 @@ TEST(FitCore, RecoversKnownConstantsFromNoiseFreeData) {
   const std::vector<double> x = grid(20, 0, 4);
   std::vector<double> y;
   for (const double xi : x) y.push_back(2.5 * std::exp(-1.3 * xi) + 0.4);
-  for (const GlobalMethod method :
-       {GlobalMethod::direct_l, GlobalMethod::crs2_lm, GlobalMethod::mlsl_lds, GlobalMethod::none}) {
+  for (const GlobalMethod method : {GlobalMethod::direct_l, GlobalMethod::crs2_lm,
+                                    GlobalMethod::mlsl_lds, GlobalMethod::none}) {
     LeastSquaresOptions options;
     options.optimizer.global = method;
     options.optimizer.global_evaluations = 400;
@@ -105,8 +107,8 @@ TEST(FitCore, RecoversKnownConstantsFromNoiseFreeData) {
 }
 
 TEST(FitCore, NoisyDataInsideIntervalsAndStandardErrorsAgreeWithBootstrap) {
-  // 2 % (relative) seeded noise on 60 points: the constants within 5 %, the truth inside the 95 % Wald
-  // intervals, and the covariance's standard errors within a factor 1.5 of the bootstrap's
+  // 2 % (relative) seeded noise on 60 points: the constants within 5 %, the truth inside the 95 %
+  // Wald intervals, and the covariance's standard errors within a factor 1.5 of the bootstrap's
   // spread (400 resamples: the spread itself is known to ~4 %).
   const std::vector<double> x = grid(60, 0, 4);
   NormalStream normal(7);

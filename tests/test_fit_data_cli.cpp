@@ -76,8 +76,9 @@ TEST(FitDataCli, PenetrationFitWritesAFullRecordAndSimulateUsesIt) {
   // simulate --fit: the fitted law reproduces a generated depth.
   const ObservationSet set = read_observations(data);
   const Observation& o = set.rows.front();
-  const auto sim = run_cli({"simulate", "--velocity", fmt::format("{}", o.velocity_mps), "--angle",
-                            fmt::format("{}", o.angle_deg), "--no-cap", "--fit", out, "--format", "json"});
+  const auto sim =
+      run_cli({"simulate", "--velocity", fmt::format("{}", o.velocity_mps), "--angle",
+               fmt::format("{}", o.angle_deg), "--no-cap", "--fit", out, "--format", "json"});
   ASSERT_EQ(sim.status, 0) << describe(sim);
   const json result = json::parse(sim.out);
   EXPECT_NEAR(result["depth_m"].get<double>(), o.depth_m, 1e-3 * o.depth_m);
@@ -87,8 +88,7 @@ TEST(FitDataCli, PenetrationFitWritesAFullRecordAndSimulateUsesIt) {
 TEST(FitDataCli, HydrostatFitOfTheRepresentativeCurve) {
   const TempDir dir;
   const std::string out = (dir / "h.json").string();
-  const std::string data =
-      (default_data_dir() / "soils" / "dry_loose_sand_hydrostat.csv").string();
+  const std::string data = (default_data_dir() / "soils" / "dry_loose_sand_hydrostat.csv").string();
   const auto run = run_cli({"fit", "hydrostat", "--data", data, "--out", out, "--format", "json"});
   ASSERT_EQ(run.status, 0) << describe(run);
   const json record = json::parse(run.out);
@@ -102,12 +102,12 @@ TEST(FitDataCli, HydrostatFitOfTheRepresentativeCurve) {
 TEST(FitDataCli, ForceFitOfASimulatedHistory) {
   const TempDir dir;
   const std::string history = (dir / "h.csv").string();
-  const auto sim = run_cli({"simulate", "--velocity", "45", "--angle", "80", "--no-cap",
-                            "--history", history});
+  const auto sim =
+      run_cli({"simulate", "--velocity", "45", "--angle", "80", "--no-cap", "--history", history});
   ASSERT_EQ(sim.status, 0) << describe(sim);
   const std::string out = (dir / "f.json").string();
-  const auto run = run_cli({"fit", "force", "--data", history, "--velocity", "45", "--angle",
-                            "80", "--no-cap", "--free", "inertial_B", "--out", out});
+  const auto run = run_cli({"fit", "force", "--data", history, "--velocity", "45", "--angle", "80",
+                            "--no-cap", "--free", "inertial_B", "--out", out});
   ASSERT_EQ(run.status, 0) << describe(run);
   const json record = json::parse(slurp(out));
   EXPECT_EQ(record["kind"], "force");
@@ -129,10 +129,8 @@ TEST(FitDataCli, BadObservationFilesExitTwoNamingTheProblem) {
   const BadData cases[] = {
       {"empty", "", "empty"},
       {"missing column", "velocity_mps,angle_deg\n45,80\n", "depth_m"},
-      {"text cell", "velocity_mps,angle_deg,depth_m\n45,80,0.2\n45,eighty,0.2\n",
-       "bad.csv:3:"},
-      {"zero depth", "velocity_mps,angle_deg,depth_m\n45,80,0.2\n45,60,0\n52,80,0.3\n",
-       "depth_m"},
+      {"text cell", "velocity_mps,angle_deg,depth_m\n45,80,0.2\n45,eighty,0.2\n", "bad.csv:3:"},
+      {"zero depth", "velocity_mps,angle_deg,depth_m\n45,80,0.2\n45,60,0\n52,80,0.3\n", "depth_m"},
       {"too few rows", "velocity_mps,angle_deg,depth_m\n45,80,0.2\n57,80,0.3\n",
        "more rows than the 2 free constants"},
   };
@@ -141,8 +139,8 @@ TEST(FitDataCli, BadObservationFilesExitTwoNamingTheProblem) {
     SCOPED_TRACE(c.name);
     const std::string file = (dir / "bad.csv").string();
     spit(file, c.csv);
-    const auto run =
-        run_cli({"fit", "penetration", "--data", file, "--no-cap", "--out", (dir / "o.json").string()});
+    const auto run = run_cli(
+        {"fit", "penetration", "--data", file, "--no-cap", "--out", (dir / "o.json").string()});
     EXPECT_EQ(run.status, 2) << describe(run);
     EXPECT_NE(run.err.find(file), std::string::npos) << run.err;
     EXPECT_NE(run.err.find(c.expected), std::string::npos) << run.err;
@@ -171,8 +169,7 @@ TEST(FitDataCli, BadOptionsExitTwo) {
   }
   const auto no_data = run_cli({"fit", "force", "--velocity", "45", "--angle", "80"});
   EXPECT_EQ(no_data.status, 2) << describe(no_data);
-  const auto bad_record =
-      run_cli({"simulate", "--velocity", "45", "--angle", "80", "--fit", data});
+  const auto bad_record = run_cli({"simulate", "--velocity", "45", "--angle", "80", "--fit", data});
   EXPECT_EQ(bad_record.status, 2) << describe(bad_record);
 }
 

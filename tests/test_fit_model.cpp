@@ -47,8 +47,7 @@ TEST(FitPenetration, RecoversKnownConstantsFromNoiseFreeDepths) {
   ForwardSetup start = truth;
   start.law.static_Pa = 0;
   start.law.inertial_B = 1;
-  const LeastSquaresReport r =
-      fit_least_squares(penetration_problem(start, data, r_and_b(truth)));
+  const LeastSquaresReport r = fit_least_squares(penetration_problem(start, data, r_and_b(truth)));
   // Within 0.1 % (the requirement).
   EXPECT_NEAR(r.constants[0].value, 1.0e6, 1e-3 * 1.0e6);
   EXPECT_NEAR(r.constants[1].value, 1.0, 1e-3);

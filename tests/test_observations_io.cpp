@@ -75,12 +75,14 @@ TEST(ObservationsIo, ForceAndShotHistories) {
   spit(dir / "n.csv", "force_N\n1\n2\n3\n");
   EXPECT_EQ(error_of([&] { read_force_history(dir / "n.csv"); }).key(), "t_s");
 
-  spit(dir / "h.csv", "shot,depth_m,force_N,sigma_N\nv45_1,0.01,100,5\nv45_1,0.02,150,5\nv45_1,0.03,120,5\n");
+  spit(dir / "h.csv",
+       "shot,depth_m,force_N,sigma_N\nv45_1,0.01,100,5\nv45_1,0.02,150,5\nv45_1,0.03,120,5\n");
   const ShotHistory h = read_shot_history(dir / "h.csv");
   EXPECT_EQ(h.shot, "v45_1");
   EXPECT_EQ(h.kind, HistoryKind::force_vs_depth);
   EXPECT_EQ(h.y[1], 150);
-  spit(dir / "v.csv", "shot,t_s,velocity_mps,sigma_mps\na,0,45,0.5\nb,0.001,40,0.5\na,0.002,35,0.5\n");
+  spit(dir / "v.csv",
+       "shot,t_s,velocity_mps,sigma_mps\na,0,45,0.5\nb,0.001,40,0.5\na,0.002,35,0.5\n");
   EXPECT_EQ(error_of([&] { read_shot_history(dir / "v.csv"); }).line(), 3);
   spit(dir / "s.csv", "shot,t_s,velocity_mps\na,0,45\na,0.001,40\na,0.002,35\n");
   EXPECT_EQ(error_of([&] { read_shot_history(dir / "s.csv"); }).key(), "sigma_mps");

@@ -62,6 +62,7 @@ struct OptimizerOptions {
   int global_evaluations = 150;  ///< maxeval of the global stage
   int local_evaluations = 400;   ///< maxeval of the local stage (0: no polish)
   double local_xtol_rel = 1e-9;  ///< relative step tolerance of the local stage (in x)
+  double local_ftol_abs = 0;     ///< absolute objective tolerance of the local stage (0: off)
   /// Stop as soon as the objective reaches this value (-inf: never).
   double stop_value = -1e300;
   std::uint32_t seed = 20261216;  ///< nlopt::srand before the global stage
@@ -135,8 +136,8 @@ struct LeastSquaresReport {
   /// Leverages h_ii = diag(J (J^T J)^-1 J^T) of the weighted Jacobian at the optimum: the
   /// leave-one-out residual is close to r_i / (1 - h_ii) (the hat-matrix approximation).
   std::vector<double> leverage;
-  double chi2 = 0;                               ///< weighted RSS at the optimum
-  double rmse = 0;                               ///< sqrt(mean (f_i - y_i)^2), data units
+  double chi2 = 0;  ///< weighted RSS at the optimum
+  double rmse = 0;  ///< sqrt(mean (f_i - y_i)^2), data units
   int n = 0;
   int p = 0;
   double jacobian_condition = 0;  ///< of J with columns scaled by each constant's scale
@@ -157,7 +158,6 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
                                      const LeastSquaresOptions& options = {});
 
 // ---- Fit targets: the forward model as a least-squares problem --------------------------
-
 
 /// The constants a penetration or force fit can free: the law's static_Pa (R),
 /// inertial_B (B), linear_Pa_s_per_m (C) and the imitator's friction_soil (mu).
@@ -194,7 +194,7 @@ LeastSquaresProblem penetration_problem(const ForwardSetup& setup,
 /// filtered with the same CFC filter when it has times and `filter_data` is set (a uniform
 /// record may end with one sample off the grid, as `simulate --history` writes it; any other
 /// record is resampled uniformly at its mean period first). Beyond the model's stop the
-/// model force is 0. sigma from sigma_N or 1 N.
+/// model force holds its last value (continuous in the constants). sigma from sigma_N or 1 N.
 LeastSquaresProblem force_problem(const ForwardSetup& setup, const ForceHistory& history,
                                   const ImpactConditions& impact,
                                   std::vector<FreeConstant> constants, bool filter_data = true);

@@ -53,9 +53,9 @@ class NumericalError : public std::runtime_error {
 struct CsvTable {
   std::string file;
   std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;  ///< rows[i][j] is row i, column j
-  std::vector<int> line_numbers;          ///< 1-based file line of each row
-  std::vector<std::string> text_columns;  ///< the text columns present in the file
+  std::vector<std::vector<double>> rows;            ///< rows[i][j] is row i, column j
+  std::vector<int> line_numbers;                    ///< 1-based file line of each row
+  std::vector<std::string> text_columns;            ///< the text columns present in the file
   std::vector<std::vector<std::string>> text_rows;  ///< text_rows[i][k]: row i, text column k
 
   /// Index of a column; throws InputError naming the file if it is absent.

@@ -19,8 +19,8 @@ struct Observation {
   /// alike and the noise level is estimated from the residuals).
   double sigma_m = std::numeric_limits<double>::quiet_NaN();
   double mass_kg = std::numeric_limits<double>::quiet_NaN();  ///< NaN: the imitator's
-  std::string soil;  ///< label (text column `soil`), "" when absent
-  std::string shot;  ///< shot id (text column `shot`), "" when absent
+  std::string soil;                          ///< label (text column `soil`), "" when absent
+  std::string shot;                          ///< shot id (text column `shot`), "" when absent
   std::map<std::string, double> covariates;  ///< every other numeric column
   int line = 0;                              ///< 1-based line in the file
 };

@@ -19,9 +19,9 @@
 #include "planar.hpp"
 #include "plot.hpp"
 #include "soilpen/cavity_expansion.hpp"
+#include "soilpen/fit.hpp"
 #include "soilpen/hydrostat.hpp"
 #include "soilpen/imitator.hpp"
-#include "soilpen/fit.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/resistance_law.hpp"
 #include "soilpen/soil.hpp"
@@ -428,9 +428,9 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   head.row("soil", fmt::format("{} ({})", soil.name, soil_file));
   head.row("imitator", fmt::format("{} ({}, {} kg, {} mm)", imitator.name, imitator_file,
                                    num(imitator.mass_kg), num(imitator.diameter_m * 1e3)));
-  head.row("law", args.fit_file.empty() ? law_summary(soil_law)
-                                        : law_summary(soil_law) + " from fit record " +
-                                              args.fit_file);
+  head.row("law", args.fit_file.empty()
+                      ? law_summary(soil_law)
+                      : law_summary(soil_law) + " from fit record " + args.fit_file);
   head.row("stop at", fmt::format("{} or t = {}", num(args.stop_velocity_mps, "m/s"),
                                   num(args.t_max_s * 1e3, "ms")));
   head.print(out);

@@ -5,9 +5,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <ctime>
 #include <filesystem>
-#include <cstddef>
 #include <stdexcept>
 #include <string>
 

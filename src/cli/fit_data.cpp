@@ -38,9 +38,12 @@ namespace {
 
 const char* target_name(FitTarget target) {
   switch (target) {
-    case FitTarget::hydrostat: return "hydrostat";
-    case FitTarget::penetration: return "penetration";
-    case FitTarget::force: return "force";
+    case FitTarget::hydrostat:
+      return "hydrostat";
+    case FitTarget::penetration:
+      return "penetration";
+    case FitTarget::force:
+      return "force";
   }
   return "?";
 }
@@ -60,13 +63,15 @@ void validate(const FitDataArgs& args) {
     bad_option("--local-evals", "an evaluation budget >= 0",
                fmt::format("{}", args.local_evaluations));
   }
-  if (args.bootstrap < 0) bad_option("--bootstrap", "a number of resamples >= 0", fmt::format("{}", args.bootstrap));
+  if (args.bootstrap < 0)
+    bad_option("--bootstrap", "a number of resamples >= 0", fmt::format("{}", args.bootstrap));
   if (args.threads < 1 || args.threads > 256) {
     bad_option("--threads", "a thread count in 1..256", fmt::format("{}", args.threads));
   }
   if (args.target == FitTarget::force) {
     if (!std::isfinite(args.velocity_mps) || !(args.velocity_mps > 0)) {
-      bad_option("--velocity", "the shot's impact velocity > 0 m/s", fmt::format("{}", args.velocity_mps));
+      bad_option("--velocity", "the shot's impact velocity > 0 m/s",
+                 fmt::format("{}", args.velocity_mps));
     }
     if (!std::isfinite(args.angle_deg) || !(args.angle_deg > 0 && args.angle_deg <= 90)) {
       bad_option("--angle", "the shot's impact angle in (0, 90] degrees",
@@ -102,7 +107,8 @@ std::vector<FreeConstant> free_constants(const FitDataArgs& args, const Resistan
     const std::string name = bound.substr(0, eq);
     const auto it = std::find_if(constants.begin(), constants.end(),
                                  [&](const FreeConstant& c) { return c.name == name; });
-    if (it == constants.end()) bad_option("--bound", "a constant named in --free", "'" + name + "'");
+    if (it == constants.end())
+      bad_option("--bound", "a constant named in --free", "'" + name + "'");
     try {
       std::size_t used_lo = 0, used_hi = 0;
       const std::string lo_text = bound.substr(eq + 1, colon - eq - 1);
@@ -132,6 +138,7 @@ LeastSquaresOptions fit_options(const FitDataArgs& args) {
     opt.global_evaluations = 3000;
     opt.local_evaluations = 20000;
     opt.local_xtol_rel = 1e-12;
+    opt.local_ftol_abs = 1e-20;
   } else {
     opt.global_evaluations = 120;
     opt.local_evaluations = 300;
@@ -193,12 +200,13 @@ void print_summary(std::ostream& out, const json& record, const LeastSquaresRepo
   out << fmt::format("  data      {} rows, sha256 {}\n", report.n,
                      record["data"]["sha256"].get<std::string>());
   const json& opt = record["optimizer"];
-  out << fmt::format("  optimizer {} ({} evals, {}) then {} ({} evals, {}); seed {}\n",
-                     opt["global"].get<std::string>(), report.optimization.global_evaluations,
-                     report.optimization.global_result.empty() ? "-" : report.optimization.global_result,
-                     opt["local"].get<std::string>(), report.optimization.local_evaluations,
-                     report.optimization.local_result.empty() ? "-" : report.optimization.local_result,
-                     opt["seed"].get<std::uint32_t>());
+  out << fmt::format(
+      "  optimizer {} ({} evals, {}) then {} ({} evals, {}); seed {}\n",
+      opt["global"].get<std::string>(), report.optimization.global_evaluations,
+      report.optimization.global_result.empty() ? "-" : report.optimization.global_result,
+      opt["local"].get<std::string>(), report.optimization.local_evaluations,
+      report.optimization.local_result.empty() ? "-" : report.optimization.local_result,
+      opt["seed"].get<std::uint32_t>());
   out << fmt::format("  fit       RMSE {:.6g} {}, chi2 {:.6g}, n = {}, p = {}, cond(J) {:.3g}\n\n",
                      report.rmse, unit, report.chi2, report.n, report.p, report.jacobian_condition);
   const bool boot = report.bootstrap_samples > 0;
@@ -213,7 +221,9 @@ void print_summary(std::ostream& out, const json& record, const LeastSquaresRepo
                                ? fmt::format("[{:.5g}, {:.5g}]", c.ci_low, c.ci_high)
                                : "not identifiable";
     out << fmt::format("  {:<20} {:>13.7g} {:>11} {:>27}", c.name, c.value, se, ci);
-    if (boot) out << fmt::format(" {:>27}", fmt::format("[{:.5g}, {:.5g}]", c.bootstrap_low, c.bootstrap_high));
+    if (boot)
+      out << fmt::format(" {:>27}",
+                         fmt::format("[{:.5g}, {:.5g}]", c.bootstrap_low, c.bootstrap_high));
     out << "\n";
   }
   if (report.p > 1) {
@@ -221,7 +231,8 @@ void print_summary(std::ostream& out, const json& record, const LeastSquaresRepo
     for (int j = 0; j < report.p; ++j) {
       out << fmt::format("  {:<20}", report.constants[static_cast<std::size_t>(j)].name);
       for (int k = 0; k < report.p; ++k) {
-        const double r = report.correlation[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
+        const double r =
+            report.correlation[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
         out << (std::isfinite(r) ? fmt::format(" {:>8.4f}", r) : fmt::format(" {:>8}", "-"));
       }
       out << "\n";
@@ -277,15 +288,16 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
     const double max_strain = -curve.ln_volume_ratio.back();
     model = json{{"law", "p = K0 e / (1 - e/e_lock)^m, e = -ln(V/V0)"},
                  {"sigma_Pa", problem.sigma.front()}};
-    result_extra = json{{"hydrostat",
-                         json{{"initial_modulus_Pa", law.initial_modulus_Pa},
-                              {"locking_strain", law.locking_strain},
-                              {"exponent", law.exponent},
-                              {"max_data_strain", max_strain},
-                              {"modulus_at_max_data_Pa", law.tangent_modulus(max_strain)}}}};
+    result_extra =
+        json{{"hydrostat", json{{"initial_modulus_Pa", law.initial_modulus_Pa},
+                                {"locking_strain", law.locking_strain},
+                                {"exponent", law.exponent},
+                                {"max_data_strain", max_strain},
+                                {"modulus_at_max_data_Pa", law.tangent_modulus(max_strain)}}}};
     json residuals = json::array();
     for (std::size_t i = 0; i < report.residuals.size(); ++i)
-      residuals.push_back(json{{"observed", curve.pressure_Pa[i]}, {"predicted", report.predicted[i]}});
+      residuals.push_back(
+          json{{"observed", curve.pressure_Pa[i]}, {"predicted", report.predicted[i]}});
     result_extra["residuals"] = std::move(residuals);
   } else {
     const std::string soil_file =
@@ -300,7 +312,8 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
     ForwardSetup setup{imitator, soil_law.law, TrajectoryOptions{}, args.threads};
     setup.trajectory.use_cap = args.use_cap;
     const std::vector<FreeConstant> constants = free_constants(args, soil_law.law, imitator);
-    record["inputs"] = json{{"soil", input_json(soil_file)}, {"imitator", input_json(imitator_file)}};
+    record["inputs"] =
+        json{{"soil", input_json(soil_file)}, {"imitator", input_json(imitator_file)}};
     model = json{{"base_law", law_json(soil_law.law)},
                  {"base_law_source", soil_law.from_override ? "override" : "derived"},
                  {"friction_soil_base", imitator.friction_soil},
@@ -378,7 +391,8 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
   record["jacobian_condition"] = number_or_null(report.jacobian_condition);
   record["identifiable"] = report.identifiable;
   record["warnings"] = report.warnings;
-  record["bootstrap"] = json{{"samples", report.bootstrap_samples}, {"seed", report.bootstrap_seed}};
+  record["bootstrap"] =
+      json{{"samples", report.bootstrap_samples}, {"seed", report.bootstrap_seed}};
   for (auto& [key, value] : result_extra.items()) record[key] = value;
   require_finite(record, "");
   write_file_atomically(out_file, record.dump(2) + "\n");

@@ -32,7 +32,8 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
                fmt::format("{} and {}", args.noise_relative, args.noise_absolute_m));
   }
   const auto check = [](const char* option, double x) {
-    if (!std::isnan(x) && !(std::isfinite(x) && x >= 0)) bad_option(option, "a value >= 0", fmt::format("{}", x));
+    if (!std::isnan(x) && !(std::isfinite(x) && x >= 0))
+      bad_option(option, "a value >= 0", fmt::format("{}", x));
   };
   check("--static-Pa", args.static_Pa);
   check("--inertial-B", args.inertial_B);

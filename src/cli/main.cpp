@@ -5,8 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <exception>
-#include <memory>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -346,10 +346,12 @@ int main(int argc, char** argv) {
       "Fit resistance-law constants to a contact-force history (t or depth, force), both "
       "filtered with the same CFC filter before comparison.",
       "Force history: t_s and/or depth_m, force_N [, sigma_N]");
-  fit_force->app->add_option("--velocity", fit_force->args.velocity_mps, "The shot's impact velocity, m/s")
+  fit_force->app
+      ->add_option("--velocity", fit_force->args.velocity_mps, "The shot's impact velocity, m/s")
       ->required()
       ->type_name("V");
-  fit_force->app->add_option("--angle", fit_force->args.angle_deg, "The shot's impact angle, degrees")
+  fit_force->app
+      ->add_option("--angle", fit_force->args.angle_deg, "The shot's impact angle, degrees")
       ->required()
       ->type_name("DEG");
   fit_force->app->add_flag("--no-filter", fit_force->no_filter,
@@ -426,7 +428,8 @@ int main(int argc, char** argv) {
       c.args.command_line = command_line(argc, argv);
       soilpen::cli::run_fit_data(c.args, std::cout);
     } else if (fit->parsed()) {
-      std::cerr << "soilpen: error: fit needs a target (cap, hydrostat, penetration, force)\n" << fit->help("soilpen");
+      std::cerr << "soilpen: error: fit needs a target (cap, hydrostat, penetration, force)\n"
+                << fit->help("soilpen");
       return kExitBadInput;
     } else {
       std::cerr << "soilpen: error: a subcommand is required (simulate, table, law or fit)\n"
