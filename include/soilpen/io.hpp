@@ -21,6 +21,7 @@ struct ObservationSet;
 struct ForceHistory;
 struct ShotHistory;
 struct FitRecord;
+struct YoungSoil;
 
 /// Bad input: a file that cannot be read, a malformed TOML/CSV, a missing key, a value of the
 /// wrong type, unit or range. The CLI maps it to exit code 2. The message names the file,
@@ -116,6 +117,11 @@ std::vector<Charge> read_charges(const std::filesystem::path& path);
 /// InputError naming the file and key for anything else (another kind, a missing key, a
 /// value out of range).
 FitRecord read_fit_record(const std::filesystem::path& path);
+
+/// Reads Young's S-numbers (data/young.toml): an array of tables [[soil]], each with a
+/// non-empty `name` unique in the file (a soil file's name) and a finite `s_number` > 0; no
+/// other keys. Errors name the entry by its 0-based index (soil[1].s_number) and its line.
+std::vector<YoungSoil> read_young_s_numbers(const std::filesystem::path& path);
 
 /// Writes `contents` to `path` whole or not at all (temporary file in the same folder, then
 /// rename). Throws InputError if the folder is not writable.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <ostream>
 #include <stdexcept>
@@ -23,6 +24,7 @@
 #include "soilpen/hydrostat.hpp"
 #include "soilpen/imitator.hpp"
 #include "soilpen/io.hpp"
+#include "soilpen/nose.hpp"
 #include "soilpen/resistance_law.hpp"
 #include "soilpen/soil.hpp"
 #include "soilpen/soil_law.hpp"
@@ -115,6 +117,12 @@ void validate_simulate(const SimulateArgs& args) {
   if (!std::isfinite(args.t_max_s) || !(args.t_max_s > 0)) {
     bad_option("--t-max", "a finite time limit > 0 s", fmt::format("{}", args.t_max_s));
   }
+  if (!args.export_ode_file.empty() && (args.velocities_mps.size() != 1 || args.use_cap)) {
+    bad_option("--export-ode",
+               "a single --velocity and --no-cap (the exported problem is the rigid nose's ODE)",
+               fmt::format("{} velocities{}", args.velocities_mps.size(),
+                           args.use_cap ? " with the cap" : ""));
+  }
   if (!args.history_file.empty() && args.velocities_mps.size() != 1) {
     bad_option("--history", "a single --velocity (one history file per run)",
                fmt::format("{} velocities", args.velocities_mps.size()));
@@ -203,6 +211,81 @@ void print_result_text(std::ostream& out, const TrajectoryResult& r) {
   b.row("final kinetic energy", num(r.final_kinetic_energy_J, "J"));
   b.row("energy balance error", num(r.energy_balance_rel_error, "(relative)"));
   b.print(out, "  ");
+}
+
+void print_young_text(std::ostream& out, const TrajectoryResult& r, const YoungEstimate& e) {
+  out << "  Young (SAND97-2426, peer estimate)\n";
+  TextBlock b;
+  b.row("path", fmt::format("{} ({:.3g} calibres; soilpen/Young {:.3g})", num(e.path_m, "m"),
+                            e.calibres, r.path_m / e.path_m));
+  b.row("depth (vertical)", num(e.depth_m, "m"));
+  b.row("S-number", num(e.s_number));
+  b.row("nose coefficient N", num(e.nose_coefficient));
+  b.row("mass factor K", num(e.mass_factor));
+  b.row("branch",
+        e.high_velocity_branch ? "high velocity (V >= 61 m/s)" : "low velocity (V < 61 m/s)");
+  b.row("valid",
+        e.valid ? fmt::format("yes (path >= {} calibres)", kYoungMinCalibres)
+                : fmt::format("no (path < {} calibres: outside Young's range)", kYoungMinCalibres));
+  b.print(out, "    ");
+}
+
+// The rigid 1-D problem as data, so that another solver can integrate the same ODE:
+//   m dv/dt = -F(z, v) + m g sin(theta),  dz/dt = v,  stop at v = v_stop or t = t_max,
+//   F(z, v) = R G0(z) + B rho v^2 G2(z) + C v G1(z)   (v > 0; 0 otherwise),
+// with the nose's cumulative load moments G_k (nose.hpp) sampled on a uniform grid over the
+// nose length (constant beyond it: full embedment), exactly the force soilpen integrates
+// (NoseGeometry::axial_force_fast, evaluated with unit laws).
+json ode_export_json(const PenetrationModel& model, const ImpactConditions& impact,
+                     const TrajectoryOptions& options, const TrajectoryResult& r) {
+  const NoseGeometry& nose = model.nose();
+  const double length = nose.nose_length_m();
+  constexpr int kIntervals = 4000;
+  auto unit = [](double R, double B, double C) {
+    ResistanceLaw l;
+    l.static_Pa = R;
+    l.inertial_B = B;
+    l.linear_Pa_s_per_m = C;
+    l.density_kg_m3 = 1;
+    return l;
+  };
+  const ResistanceLaw l0 = unit(1, 0, 0), l1 = unit(0, 0, 1), l2 = unit(0, 1, 0);
+  json z = json::array(), g0 = json::array(), g1 = json::array(), g2 = json::array();
+  for (int i = 0; i <= kIntervals; ++i) {
+    const double zi = length * i / kIntervals;
+    z.push_back(zi);
+    g0.push_back(nose.axial_force_fast(l0, zi, 1.0));
+    g1.push_back(nose.axial_force_fast(l1, zi, 1.0));
+    g2.push_back(nose.axial_force_fast(l2, zi, 1.0));
+  }
+  const ResistanceLaw& law = model.law();
+  return json{{"problem",
+               "soilpen rigid 1-D penetration: m dv/dt = -F(z,v) + m g_path, dz/dt = v; "
+               "F = R G0(z) + B rho v^2 G2(z) + C v G1(z) for v > 0; G_k constant beyond "
+               "nose_length_m; stop at v = stop_velocity_mps or t = t_max_s"},
+              {"mass_kg", model.imitator().mass_kg},
+              {"gravity_along_path_mps2",
+               options.gravity_mps2 * std::sin(impact.angle_deg * std::numbers::pi / 180)},
+              {"impact_velocity_mps", impact.velocity_mps},
+              {"impact_angle_deg", impact.angle_deg},
+              {"stop_velocity_mps", options.stop_velocity_mps},
+              {"t_max_s", options.t_max_s},
+              {"law", json{{"static_Pa", law.static_Pa},
+                           {"inertial_B", law.inertial_B},
+                           {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
+                           {"density_kg_m3", law.density_kg_m3}}},
+              {"nose_length_m", length},
+              {"moments", json{{"z_m", std::move(z)},
+                               {"G0_m2", std::move(g0)},
+                               {"G1_m2", std::move(g1)},
+                               {"G2_m2", std::move(g2)}}},
+              {"soilpen", json{{"path_m", r.path_m},
+                               {"depth_m", r.depth_m},
+                               {"time_s", r.time_s},
+                               {"final_velocity_mps", r.final_velocity_mps},
+                               {"stop_reason", to_string(r.stop_reason)},
+                               {"steps", r.steps},
+                               {"rel_tol", options.rel_tol}}}};
 }
 
 std::string history_csv(const TrajectoryResult& r, const SimulateArgs& args,
@@ -380,6 +463,13 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
         soil.name, soil_file, soil_law.law.static_Pa));
   }
 
+  const YoungComparison young(args.young, imitator);
+  if (args.young.enabled() && !young.s_number(soil)) {
+    bad_option(
+        "--compare young",
+        fmt::format("an S-number for soil '{}' in {} (or --young-s)", soil.name, young.s_file()),
+        "none");
+  }
   const PenetrationModel model(imitator, soil_law.law);
   TrajectoryOptions options;
   options.stop_velocity_mps = args.stop_velocity_mps;
@@ -388,6 +478,7 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   options.use_cap = args.use_cap;
 
   std::vector<TrajectoryResult> results;
+  std::vector<YoungEstimate> young_estimates;
   json records = json::array();
   for (const double v : args.velocities_mps) {
     ImpactConditions impact;
@@ -397,11 +488,24 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
     json record = result_json(r, soil_law, soil_file, imitator_file, options);
     if (!args.fit_file.empty()) record["law"]["source"] = "fit record " + args.fit_file;
     add_cap_json(record, r);
+    if (args.young.enabled()) {
+      const auto e = young.estimate(soil, v, args.angle_deg);
+      add_young_json(record, e);
+      young_estimates.push_back(*e);
+    }
     require_finite(record, fmt::format("velocity {} m/s", v));
     records.push_back(std::move(record));
     results.push_back(std::move(r));
   }
 
+  if (!args.export_ode_file.empty()) {
+    ImpactConditions impact;
+    impact.velocity_mps = args.velocities_mps.front();
+    impact.angle_deg = args.angle_deg;
+    const json problem = ode_export_json(model, impact, options, results.front());
+    require_finite(problem, "export-ode");
+    write_file_atomically(args.export_ode_file, problem.dump(1) + "\n");
+  }
   if (!args.history_file.empty()) {
     write_file_atomically(args.history_file,
                           history_csv(results.front(), args, soil_file, imitator_file));
@@ -434,10 +538,11 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   head.row("stop at", fmt::format("{} or t = {}", num(args.stop_velocity_mps, "m/s"),
                                   num(args.t_max_s * 1e3, "ms")));
   head.print(out);
-  for (const TrajectoryResult& r : results) {
+  for (std::size_t i = 0; i < results.size(); ++i) {
     out << "\n";
-    print_result_text(out, r);
-    print_cap_text(out, r, no_cap);
+    print_result_text(out, results[i]);
+    print_cap_text(out, results[i], no_cap);
+    if (args.young.enabled()) print_young_text(out, results[i], young_estimates[i]);
   }
   if (!args.history_file.empty()) {
     out << fmt::format("\nhistory: {} ({} samples)\n", args.history_file,

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "young.hpp"
+
 namespace soilpen::cli {
 
 enum class Format { text, json };
@@ -29,6 +31,10 @@ struct SimulateArgs {
   std::string model = "1d";  ///< "1d" or "planar" (cli/planar.hpp; no cap, no --plot)
   Format format = Format::text;
   std::string command_line;  ///< for the provenance line of the history CSV
+  YoungArgs young;           ///< --compare young
+  /// --export-ode: write the rigid 1-D problem (mass, law, nose load moments, stop rule) and
+  /// soilpen's answer as JSON, for an independent solver (tools/peer_scipy.py).
+  std::string export_ode_file;
 };
 
 struct LawArgs {

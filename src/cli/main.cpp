@@ -18,6 +18,7 @@
 #include "reliability.hpp"
 #include "soilpen/io.hpp"
 #include "table.hpp"
+#include "young.hpp"
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"
@@ -152,6 +153,12 @@ int main(int argc, char** argv) {
                    "surface, lift, pitching, broaching (the cap is not modelled there; no --plot)")
       ->check(CLI::IsMember({"1d", "planar"}))
       ->capture_default_str();
+  soilpen::cli::add_young_options(simulate, sim_args.young);
+  simulate
+      ->add_option("--export-ode", sim_args.export_ode_file,
+                   "Write the rigid 1-D problem (mass, law, nose load moments, stop rule) and "
+                   "soilpen's answer as JSON for an independent solver; one velocity, --no-cap")
+      ->type_name("FILE.json");
 
   // ---- law -------------------------------------------------------------------------------
   soilpen::cli::LawArgs law_args;
@@ -202,6 +209,7 @@ int main(int argc, char** argv) {
   bool table_no_cap = false;
   table->add_flag("--no-cap", table_no_cap, "The rigid nose alone, no cap columns");
   add_format_option(table, table_args.format, {"text", "csv", "json", "md"});
+  soilpen::cli::add_young_options(table, table_args.young);
 
   // ---- reliability (src/cli/reliability.cpp) ----------------------------------------------
   soilpen::cli::ReliabilityArgs rel_args;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -39,6 +40,15 @@ const std::vector<Column> kColumns = {
     {"cap E J", "cap_energy_J"},
     {"margin J", "margin_J"},
     {"initiated", "initiated"},
+};
+
+// With --compare young: Young's path (along the path, like soilpen's), S and N used, and
+// whether the case is inside Young's range (path >= 3 calibres).
+const std::vector<Column> kYoungColumns = {
+    {"Young path m", "young_path_m"},
+    {"S", "young_s_number"},
+    {"N", "young_nose_coefficient"},
+    {"Young valid", "young_valid"},
 };
 
 json row_json(const TableRow& row) {
@@ -79,9 +89,10 @@ std::string cell(const json& r, const std::string& key) {
   if (v.is_string()) return v.get<std::string>();
   const double x = v.get<double>();
   if (key == "peak_force_filtered_N") return fmt::format("{:.2f}", x / 1000);
-  if (key == "depth_m" || key == "path_m" || key == "flight_time_s")
+  if (key == "depth_m" || key == "path_m" || key == "flight_time_s" || key == "young_path_m")
     return fmt::format("{:.4f}", x);
-  if (key == "cap_energy_J" || key == "margin_J" || key == "p_initiation")
+  if (key == "cap_energy_J" || key == "margin_J" || key == "p_initiation" ||
+      key == "young_nose_coefficient")
     return fmt::format("{:.3f}", x);
   return fmt::format("{:.2f}", x);
 }
@@ -151,10 +162,29 @@ void run_table(const TableArgs& args, std::ostream& out) {
   const Imitator imitator = read_imitator(imitator_file);
   const std::vector<Charge> charges = read_charges(charges_file);
 
+  const YoungComparison young(args.young, imitator);
+  std::vector<Column> columns = kColumns;
+  if (args.young.enabled())
+    columns.insert(columns.end(), kYoungColumns.begin(), kYoungColumns.end());
+
   const std::vector<TableRow> rows = charge_angle_table(soils, imitator, charges, options);
   json records = json::array();
-  for (const TableRow& row : rows) records.push_back(row_json(row));
-  std::vector<Column> columns = kColumns;
+  std::vector<std::string> soils_without_s;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const TableRow& row = rows[i];
+    json r = row_json(row);
+    if (args.young.enabled()) {
+      // rows come soil by soil, charges x angles each
+      const Soil& soil = soils.at(i / (charges.size() * args.angles_deg.size()));
+      const auto e =
+          young.estimate(soil, row.flight.impact_velocity_mps, row.flight.impact_angle_deg);
+      if (!e && std::find(soils_without_s.begin(), soils_without_s.end(), soil.name) ==
+                    soils_without_s.end())
+        soils_without_s.push_back(soil.name);
+      add_young_json(r, e);
+    }
+    records.push_back(std::move(r));
+  }
   if (!args.spec_file.empty())
     add_initiation_probability(args, imitator, soils, rows, records, columns);
 
@@ -226,6 +256,15 @@ void run_table(const TableArgs& args, std::ostream& out) {
   if (!md && !args.spec_file.empty())
     out << fmt::format("P(init): crude Monte Carlo, {} samples per row, seed {}, spec {}\n",
                        args.spec_samples, args.seed, args.spec_file);
+  if (!md && args.young.enabled()) {
+    out << fmt::format(
+        "Young (SAND97-2426): path along the impact direction at the impact speed and angle; "
+        "S from {}, N = {:.3f}; valid = path >= {} calibres\n",
+        young.s_file().empty() ? std::string("--young-s") : young.s_file(),
+        young.nose_coefficient(), kYoungMinCalibres);
+    for (const std::string& name : soils_without_s)
+      out << fmt::format("Young: no S-number for soil '{}' (give --young-s)\n", name);
+  }
 }
 
 }  // namespace soilpen::cli

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "young.hpp"
+
 namespace soilpen::cli {
 
 struct TableArgs {
@@ -22,6 +24,7 @@ struct TableArgs {
   std::uint64_t spec_samples = 200;
   std::uint64_t seed = 1;
   int threads = 1;
+  YoungArgs young;              ///< --compare young
 };
 
 void run_table(const TableArgs& args, std::ostream& out);
