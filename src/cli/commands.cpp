@@ -430,6 +430,11 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   validate_simulate(args);
   if (args.model == "planar") {
     if (!plot_file.empty()) bad_option("--plot", "no --plot with --model planar", plot_file);
+    if (args.young.enabled())
+      bad_option("--compare", "no --compare young with --model planar (1-D only)", "young");
+    if (!args.export_ode_file.empty())
+      bad_option("--export-ode", "no --export-ode with --model planar (1-D only)",
+                 args.export_ode_file);
     run_simulate_planar(args, out);
     return;
   }
