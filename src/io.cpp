@@ -682,6 +682,10 @@ HydrostatCurve read_hydrostat_csv(const fs::path& path, std::size_t max_points) 
                         p_prev));
       }
     }
+    if (!std::isfinite(p * kMPa)) {  // e.g. 1e303 MPa: finite as read, infinite in Pa
+      throw InputError(csv.file, line, "pressure_MPa",
+                       fmt::format("a pressure finite in Pa (< 1.8e302 MPa), got {} MPa", p));
+    }
     curve.ln_volume_ratio.push_back(lnv);
     curve.pressure_Pa.push_back(p * kMPa);
   }
