@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "depth_strength.hpp"
 #include "ode.hpp"
 #include "soilpen/io.hpp"
 
@@ -196,15 +197,31 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     }
     return f;
   };
+  // The depth-dependent static strength of the diagnosis's extensions (resistance_law.hpp),
+  // rigid nose only.
+  std::optional<DepthStaticForce> depth_terms;
+  if (law_.has_depth_terms()) {
+    if (cap) {
+      throw std::invalid_argument(
+          "a depth-dependent static strength (overburden, surface layer) is modelled for the "
+          "rigid nose only: solve with use_cap = false");
+    }
+    depth_terms.emplace(nose_, law_);
+  }
+  auto nose_force = [&](double z, double v) {
+    double f = force(z, v);
+    if (depth_terms && v > 0) f += (*depth_terms)(z, sin_angle);
+    return f;
+  };
   auto total_force = [&](const double* y) {
-    if (!cap) return force(y[kPath], y[kSpeed]);
+    if (!cap) return nose_force(y[kPath], y[kSpeed]);
     const CapForces f = cap_forces(y);
     return f.face + f.body;
   };
 
   auto rhs = [&](double, const double* y, double* dy) -> int {
     if (!cap) {
-      const double f = force(y[kPath], y[kSpeed]);
+      const double f = nose_force(y[kPath], y[kSpeed]);
       dy[kPath] = y[kSpeed];
       dy[kSpeed] = -f / mass + drive;
       dy[kWork] = f * y[kSpeed];
@@ -267,7 +284,7 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
       crush_samples.push_back(y[kCrush]);
       cap_energy_samples.push_back(y[kCapEnergy]);
     } else {
-      force_samples.push_back(force(y[kPath], y[kSpeed]));
+      force_samples.push_back(nose_force(y[kPath], y[kSpeed]));
     }
   };
   auto note_face_peak = [&](double t, double path, double face) {
@@ -293,7 +310,8 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   // load the face force is below stays below it. `embedded_now`/`uncrushing_now` say that
   // the root of that condition was just located (its value is zero to round-off there).
   auto try_closed_form_tail = [&](double t0, double* y, bool embedded_now, bool uncrushing_now) {
-    if (!options.closed_form_tail || !(law_.inertial_B > 0)) return false;
+    // Not with depth terms: the static force then changes with depth after entry.
+    if (!options.closed_form_tail || !(law_.inertial_B > 0) || depth_terms) return false;
     double area = 0;  // flat area loaded with sigma_n(v) at full speed
     double g[3];      // load moments of the wetted nose surface
     if (cap) {
@@ -388,7 +406,7 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
         peak = std::max(peak, f.face + f.body);
         note_face_peak(t, y[kPath], f.face);
       } else {
-        peak = std::max(peak, force(y[kPath], y[kSpeed]));
+        peak = std::max(peak, nose_force(y[kPath], y[kSpeed]));
       }
       if (step.root_found && step.root_direction[0] != 0) {
         reason = v_stop > 0 ? StopReason::stop_velocity : StopReason::at_rest;

@@ -10,6 +10,18 @@ struct ResistanceLaw {
   double inertial_B = 1.0;       ///< B, dimensionless
   double linear_Pa_s_per_m = 0;  ///< C
   double density_kg_m3 = 1700;   ///< rho of the undisturbed soil
+  /// Depth-dependent static strength, the diagnosis's `overburden` and `surface_layer`
+  /// extensions (discrepancy.hpp; 0 for a soil's own law): on a surface element at vertical
+  /// depth d below the surface the static term is
+  ///     R(d) = R + static_gradient_Pa_per_m d + (d < layer_thickness_m ? layer_static_Pa : 0).
+  /// normal_stress() gives the law at d = 0 without the layer; the rigid-nose trajectory adds
+  /// the depth terms over the wetted nose (src/depth_strength.hpp). Not with the cap.
+  double static_gradient_Pa_per_m = 0;
+  double layer_thickness_m = 0;
+  double layer_static_Pa = 0;
+  bool has_depth_terms() const {
+    return static_gradient_Pa_per_m != 0 || (layer_static_Pa != 0 && layer_thickness_m > 0);
+  }
 
   double normal_stress(double normal_speed_mps) const {
     if (normal_speed_mps <= 0) return 0;

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "fit.hpp"
+#include "diagnose.hpp"
 #include "generate.hpp"
 #include "plot.hpp"
 #include "reliability.hpp"
@@ -389,6 +390,33 @@ int main(int argc, char** argv) {
   generate->add_option("--out", gen_args.out_file, "CSV to write (default: stdout)")
       ->type_name("FILE.csv");
 
+  // ---- diagnose --------------------------------------------------------------------------
+  soilpen::cli::DiagnoseArgs diag_args;
+  std::string diag_format = "text";
+  CLI::App* diagnose = app.add_subcommand(
+      "diagnose",
+      "What the model gets wrong in measured data: fit the baseline, test the residuals, fit "
+      "each candidate cause, rank them (AICc, BIC, cross-validated RMSE) and name the cause, "
+      "`ambiguous` or `none`.");
+  diagnose->add_option("--data", diag_args.data_file, "Observations CSV")->required()->type_name("CSV");
+  diagnose->add_option("--history", diag_args.history_files,
+                       "Shot history CSVs (shot, depth_m/force_N/sigma_N or t_s/velocity_mps/"
+                       "sigma_mps or t_s/deceleration_mps2/sigma_mps2)")
+      ->type_name("CSV ...");
+  diagnose->add_option("--candidates", diag_args.candidates,
+                       "Causes to try (default all: overburden, rate, oblique_rotation, "
+                       "surface_layer, moisture_cohesion, datum_offset)")
+      ->delimiter(',')
+      ->type_name("NAME[,NAME...]");
+  add_soil_option(diagnose, diag_args.soil_file);
+  add_imitator_option(diagnose, diag_args.imitator_file);
+  diagnose->add_flag("--suggest", diag_args.suggest,
+                     "Suggest discriminating shots even when the answer is not ambiguous");
+  diagnose->add_option("--threads", diag_args.threads, "Threads for the solves")->capture_default_str();
+  diagnose->add_option("--seed", diag_args.seed, "Seed of the baseline's global stage")
+      ->capture_default_str();
+  add_format_option(diagnose, diag_format, {"text", "json"});
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -414,6 +442,9 @@ int main(int argc, char** argv) {
       fit_cap_args.format = soilpen::cli::parse_format(fit_cap_format, "--format");
       fit_cap_args.command_line = command_line(argc, argv);
       soilpen::cli::run_fit_cap(fit_cap_args, std::cout);
+    } else if (diagnose->parsed()) {
+      diag_args.format = soilpen::cli::parse_format(diag_format, "--format");
+      soilpen::cli::run_diagnose(diag_args, std::cout);
     } else if (generate->parsed()) {
       gen_args.use_cap = !gen_no_cap;
       gen_args.command_line = command_line(argc, argv);
