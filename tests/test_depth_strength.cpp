@@ -60,11 +60,13 @@ TEST(DepthStrength, SurfaceLayerOnAFlatNoseMatchesTheEnergyBalance) {
   const double angle = 90, v0 = 40, vs = 2.5, g = 9.80665;
   TrajectoryOptions options;
   options.use_cap = false;
+  options.t_max_s = 0.5;  // the weak soil needs ~0.1 s to stop
   const TrajectoryResult r = PenetrationModel(body, law).solve({v0, angle}, options);
   // m (v0^2 - vs^2)/2 + m g z = A R z + A R_layer h   (z > h)
   const double z = (0.5 * body.mass_kg * (v0 * v0 - vs * vs) - area * law.layer_static_Pa * 0.05) /
                    (area * law.static_Pa - body.mass_kg * g);
   ASSERT_GT(z, 0.05);
+  EXPECT_EQ(r.stop_reason, StopReason::stop_velocity);
   EXPECT_NEAR(r.depth_m, z, 1e-5 * z);
   EXPECT_LT(r.energy_balance_rel_error, 1e-6);
 }

@@ -3,6 +3,7 @@
 // inapplicable candidates are reported with their reason, bad links are errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -48,17 +49,24 @@ TEST(Diagnose, CleanDataGivesNoneAndReportsInapplicableCandidates) {
   EXPECT_NEAR(d.gain_rel, 0.0, 1e-12);
 }
 
-TEST(Diagnose, ALargeDatumOffsetIsNamedWithItsSize) {
+TEST(Diagnose, ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) {
+  // DESIGN.md 3.7: a datum offset and an overburden term are confused on a design of two
+  // angles; with a 40 mm offset on 10-80 m/s x 45, 80 deg x 3 shots (2 % noise, seed 11)
+  // both beat the baseline (Delta BIC ~ 27) but not each other: the answer must be
+  // `ambiguous` naming both, with shots that would separate them - not a guess.
   const ForwardSetup setup = rigid_setup();
-  const DiagnosisData data = generate_with_effect(setup, ShotDesign{{20, 35, 50, 65}, {45, 80}, 3},
-                                                  {0.02, 0, 11}, {"datum_offset", {0.04}});
-  const Diagnosis d = diagnose(setup, data, fast_options());
-  ASSERT_EQ(d.cause, "datum_offset") << d.reason;
-  const CandidateResult& best = d.candidates[static_cast<std::size_t>(d.best)];
-  EXPECT_LT(best.size_low, 0.04);
-  EXPECT_GT(best.size_high, 0.04);
-  EXPECT_GT(d.gain_rel, 0.3);
-  EXPECT_LT(d.cv_rmse_after_m, d.cv_rmse_before_m);
+  const DiagnosisData data =
+      generate_with_effect(setup, ShotDesign{{10, 20, 35, 50, 65, 80}, {45, 80}, 3}, {0.02, 0, 11},
+                           {"datum_offset", {0.04}});
+  DiagnoseOptions options = fast_options();
+  options.candidates = {"overburden", "rate", "surface_layer", "datum_offset"};
+  const Diagnosis d = diagnose(setup, data, options);
+  ASSERT_EQ(d.cause, "ambiguous") << d.reason;
+  EXPECT_NE(std::find(d.tied.begin(), d.tied.end(), "datum_offset"), d.tied.end());
+  EXPECT_NE(std::find(d.tied.begin(), d.tied.end(), "overburden"), d.tied.end());
+  EXPECT_GT(d.baseline.bic - d.candidates[static_cast<std::size_t>(d.best)].bic, 6);
+  ASSERT_FALSE(d.suggested.empty());
+  EXPECT_GT(d.suggested.front().separation, 0);
 }
 
 TEST(Diagnose, ObliqueRotationNeedsTwoAnglesAndHistoriesMustMatchAShot) {
