@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sampling.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/planar.hpp"
 
@@ -230,20 +231,6 @@ bool DiagnoseOptions::valid() const {
 
 namespace {
 
-/// Linear interpolation of y(x) at q (x increasing); 0 beyond the ends (the motion has
-/// stopped: no force, no velocity).
-double interpolate_or_zero(const std::vector<double>& x, const std::vector<double>& y, double q) {
-  if (x.empty() || q < x.front() || q > x.back()) return 0;
-  const auto it = std::upper_bound(x.begin(), x.end(), q);
-  if (it == x.end()) return y.back();
-  const auto k = static_cast<std::size_t>(it - x.begin());
-  if (k == 0) return y.front();
-  const double span = x[k] - x[k - 1];
-  if (span <= 0) return y[k];
-  const double w = (q - x[k - 1]) / span;
-  return (1 - w) * y[k - 1] + w * y[k];
-}
-
 /// The model's values of a history quantity at the history's abscissae.
 std::vector<double> history_values(const TrajectoryResult& r, const ShotHistory& h) {
   std::vector<double> x, y;
@@ -271,7 +258,7 @@ std::vector<double> history_values(const TrajectoryResult& r, const ShotHistory&
     ys.push_back(y[i]);
   }
   std::vector<double> out;
-  for (const double q : h.x) out.push_back(interpolate_or_zero(xs, ys, q));
+  for (const double q : h.x) out.push_back(detail::interpolate_clamped(xs, ys, q));
   return out;
 }
 
@@ -363,7 +350,7 @@ class Engine {
       solve_of[i] = it->second;
     }
     std::vector<TrajectoryResult> results(representative.size());
-    run_parallel(representative.size(), [&](std::size_t k) {
+    detail::parallel_for(representative.size(), setup_.threads, [&](std::size_t k) {
       const std::size_t i = representative[k];
       const Observation& o = rows[i];
       Imitator imitator = setup_.imitator;
@@ -388,29 +375,6 @@ class Engine {
   }
 
  private:
-  template <class Body>
-  void run_parallel(std::size_t n, const Body& body) const {
-    const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(setup_.threads), n);
-    if (workers <= 1) {
-      for (std::size_t i = 0; i < n; ++i) body(i);
-      return;
-    }
-    std::vector<std::exception_ptr> errors(workers);
-    auto block = [&](std::size_t w) {
-      try {
-        for (std::size_t i = w * n / workers; i < (w + 1) * n / workers; ++i) body(i);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(block, w);
-    block(0);
-    for (auto& t : pool) t.join();
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
-
   const ForwardSetup& setup_;
   const DiagnosisData& data_;
   std::vector<double> depth_sigma_;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sampling.hpp"
 #include "soilpen/filter.hpp"
 #include "soilpen/fit.hpp"
 
@@ -68,32 +69,6 @@ FreeConstant default_free_constant(const std::string& name, const ResistanceLaw&
 
 namespace {
 
-/// Runs body(i) for i in [0, n) on `threads` threads (contiguous blocks); the first
-/// exception is rethrown after all threads have joined.
-template <class Body>
-void parallel_for(std::size_t n, int threads, const Body& body) {
-  const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(threads), n);
-  if (workers <= 1) {
-    for (std::size_t i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::vector<std::exception_ptr> errors(workers);
-  const auto run_block = [&](std::size_t w) {
-    try {
-      for (std::size_t i = w * n / workers; i < (w + 1) * n / workers; ++i) body(i);
-    } catch (...) {
-      errors[w] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run_block, w);
-  run_block(0);
-  for (auto& t : pool) t.join();
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-}
-
 void check_free(const std::vector<FreeConstant>& constants) {
   for (const FreeConstant& c : constants) {
     const auto& names = model_constant_names();
@@ -116,20 +91,6 @@ struct ModelAt {
       set_model_constant(constants[j].name, values[j], law, imitator);
   }
 };
-
-/// Linear interpolation of y(x) at q (x non-decreasing), held at the end values outside
-/// [x.front(), x.back()]: a model that stops before the data end keeps its last value, so
-/// the misfit stays continuous in the constants as the stop moves past a data point.
-double interpolate_clamped(const std::vector<double>& x, const std::vector<double>& y, double q) {
-  if (x.empty()) return 0;
-  if (q <= x.front()) return y.front();
-  if (q >= x.back()) return y.back();
-  const auto k = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), q) - x.begin());
-  const double span = x[k] - x[k - 1];
-  if (span <= 0) return y[k];
-  const double w = (q - x[k - 1]) / span;
-  return (1 - w) * y[k - 1] + w * y[k];
-}
 
 }  // namespace
 
@@ -172,7 +133,7 @@ LeastSquaresProblem penetration_problem(const ForwardSetup& setup,
       }
     }
     std::vector<double> shot_depth(shots.size());
-    parallel_for(shots.size(), shared_setup->threads, [&](std::size_t k) {
+    detail::parallel_for(shots.size(), shared_setup->threads, [&](std::size_t k) {
       shot_depth[k] = models.at(shots[k][2])
                           ->solve({shots[k][0], shots[k][1]}, shared_setup->trajectory)
                           .depth_m;
@@ -214,7 +175,7 @@ std::vector<double> compared_force(const ForceHistory& history, const CfcFilterO
   std::vector<double> out;
   out.reserve(t.size());
   for (const double ti : t)
-    out.push_back(interpolate_clamped(grid, filtered, std::min(ti, grid.back())));
+    out.push_back(detail::interpolate_clamped(grid, filtered, std::min(ti, grid.back())));
   return out;
 }
 
@@ -247,7 +208,7 @@ LeastSquaresProblem force_problem(const ForwardSetup& setup, const ForceHistory&
     const std::vector<double>& q = by_time ? shared_history->t_s : shared_history->depth_m;
     std::vector<double> out;
     out.reserve(q.size());
-    for (const double qi : q) out.push_back(interpolate_clamped(x, force, qi));
+    for (const double qi : q) out.push_back(detail::interpolate_clamped(x, force, qi));
     return out;
   };
   return problem;
