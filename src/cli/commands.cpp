@@ -45,14 +45,6 @@ namespace {
 // Helpers
 // ---------------------------------------------------------------------------------------
 
-std::string default_soil() {
-  return (default_data_dir() / "soils" / "dry_loose_sand.toml").string();
-}
-
-std::string default_imitator() {
-  return (default_data_dir() / "imitators" / "trainer.toml").string();
-}
-
 /// Rows of "label  value unit", labels padded to a common width.
 class TextBlock {
  public:
@@ -442,9 +434,8 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   // Extension, gnuplot and folder are checked before anything is solved.
   const std::optional<PlotTarget> plot =
       plot_file.empty() ? std::nullopt : std::optional<PlotTarget>(prepare_plot(plot_file));
-  const std::string soil_file = args.soil_file.empty() ? default_soil() : args.soil_file;
-  const std::string imitator_file =
-      args.imitator_file.empty() ? default_imitator() : args.imitator_file;
+  const std::string soil_file = soil_file_or_default(args.soil_file);
+  const std::string imitator_file = imitator_file_or_default(args.imitator_file);
 
   const Soil soil = read_soil(soil_file);
   Imitator imitator = read_imitator(imitator_file);
@@ -560,7 +551,7 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
 }
 
 void run_law(const LawArgs& args, std::ostream& out) {
-  const std::string soil_file = args.soil_file.empty() ? default_soil() : args.soil_file;
+  const std::string soil_file = soil_file_or_default(args.soil_file);
   const Soil soil = read_soil(soil_file);
   const SoilLaw soil_law = derive_soil_law(soil);
   const json report = law_report_json(soil_law, soil_file);

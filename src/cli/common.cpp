@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "soilpen/fit.hpp"
 #include "soilpen/io.hpp"
 
 namespace soilpen::cli {
@@ -60,6 +61,31 @@ void check_output_file(const std::string& option, const std::string& out_file) {
     bad_option(option, "a file in an existing folder",
                fmt::format("'{}' (no folder '{}')", out_file, folder.string()));
   }
+}
+
+std::string default_soil_file() {
+  return (default_data_dir() / "soils" / "dry_loose_sand.toml").string();
+}
+
+std::string default_imitator_file() {
+  return (default_data_dir() / "imitators" / "trainer.toml").string();
+}
+
+std::string soil_file_or_default(const std::string& file) {
+  return file.empty() ? default_soil_file() : file;
+}
+
+std::string imitator_file_or_default(const std::string& file) {
+  return file.empty() ? default_imitator_file() : file;
+}
+
+nlohmann::ordered_json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json fitted_constant_json(const FittedConstant& c) {
+  return nlohmann::ordered_json{
+      {"name", c.name}, {"value", c.value}, {"standard_error", number_or_null(c.standard_error)}};
 }
 
 }  // namespace soilpen::cli

@@ -1,9 +1,13 @@
-// Helpers shared by the soilpen subcommands (commands.cpp, fit.cpp): the message for a bad
-// option value and the check that a result holds only finite numbers.
+// Helpers shared by the soilpen subcommands: the message for a bad option value, the check
+// that a result holds only finite numbers, the default input files and small JSON writers.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
+
+namespace soilpen {
+struct FittedConstant;
+}
 
 namespace soilpen::cli {
 
@@ -25,5 +29,22 @@ nlohmann::ordered_json input_json(const std::string& path);
 /// `out_file` must be a file in an existing folder (checked before a long computation);
 /// throws std::invalid_argument naming `option` otherwise.
 void check_output_file(const std::string& option, const std::string& out_file);
+
+/// The default soil, default_data_dir()/soils/dry_loose_sand.toml.
+std::string default_soil_file();
+/// The default imitator, default_data_dir()/imitators/trainer.toml.
+std::string default_imitator_file();
+/// `file`, or the default soil when `file` is empty (no --soil given).
+std::string soil_file_or_default(const std::string& file);
+/// `file`, or the default imitator when `file` is empty (no --imitator given).
+std::string imitator_file_or_default(const std::string& file);
+
+/// A number for a record: null when not finite (an undefined standard error or CoV, an
+/// infinite bound).
+nlohmann::ordered_json number_or_null(double x);
+
+/// {"name", "value", "standard_error" (null when undefined)} of a fitted constant; callers
+/// append further keys (intervals, bounds) as their record needs.
+nlohmann::ordered_json fitted_constant_json(const FittedConstant& c);
 
 }  // namespace soilpen::cli

@@ -21,10 +21,6 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-json number_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
-
 json candidate_json(const CandidateResult& c) {
   json j{{"name", c.name}, {"fitted", c.fitted}};
   if (!c.fitted) {
@@ -44,11 +40,7 @@ json candidate_json(const CandidateResult& c) {
                      {"ci_high", number_or_null(c.size_high)}};
   }
   json constants = json::array();
-  for (const FittedConstant& f : c.report.constants) {
-    constants.push_back(json{{"name", f.name},
-                             {"value", f.value},
-                             {"standard_error", number_or_null(f.standard_error)}});
-  }
+  for (const FittedConstant& f : c.report.constants) constants.push_back(fitted_constant_json(f));
   j["constants"] = std::move(constants);
   j["warnings"] = c.report.warnings;
   return j;
@@ -66,12 +58,8 @@ void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
   options.seed = args.seed;
   for (const std::string& name : options.candidates) make_candidate(name);  // names checked
 
-  const std::string soil_file =
-      args.soil_file.empty() ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
-                             : args.soil_file;
-  const std::string imitator_file =
-      args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
-                                 : args.imitator_file;
+  const std::string soil_file = soil_file_or_default(args.soil_file);
+  const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
   ObservationSet observations = read_observations(args.data_file);

@@ -193,12 +193,8 @@ std::string default_cap_fit_file() {
 
 void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
   validate(args);
-  const std::string soil_file =
-      args.soil_file.empty() ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
-                             : args.soil_file;
-  const std::string imitator_file =
-      args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
-                                 : args.imitator_file;
+  const std::string soil_file = soil_file_or_default(args.soil_file);
+  const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   const std::string out_file = args.out_file.empty() ? default_cap_fit_file() : args.out_file;
   check_output_file("--out", out_file);
 

@@ -48,11 +48,6 @@ const char* target_name(FitTarget target) {
   return "?";
 }
 
-/// A number for the record: null when not finite (an undefined standard error, say).
-json number_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
-
 void validate(const FitDataArgs& args) {
   if (args.data_file.empty()) bad_option("--data", "a data file", "none");
   if (args.global_evaluations == 0 || args.global_evaluations < -1) {
@@ -158,14 +153,12 @@ LeastSquaresOptions fit_options(const FitDataArgs& args) {
 json constants_json(const LeastSquaresReport& report) {
   json out = json::array();
   for (const FittedConstant& c : report.constants) {
-    json item{{"name", c.name},
-              {"value", c.value},
-              {"standard_error", number_or_null(c.standard_error)},
-              {"ci_low", number_or_null(c.ci_low)},
-              {"ci_high", number_or_null(c.ci_high)},
-              {"lower_bound", c.lower_bound},
-              {"upper_bound", c.upper_bound},
-              {"at_bound", c.at_bound}};
+    json item = fitted_constant_json(c);
+    item["ci_low"] = number_or_null(c.ci_low);
+    item["ci_high"] = number_or_null(c.ci_high);
+    item["lower_bound"] = c.lower_bound;
+    item["upper_bound"] = c.upper_bound;
+    item["at_bound"] = c.at_bound;
     if (report.bootstrap_samples > 0) {
       item["bootstrap_sd"] = c.bootstrap_sd;
       item["bootstrap_low"] = c.bootstrap_low;
@@ -300,12 +293,8 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
           json{{"observed", curve.pressure_Pa[i]}, {"predicted", report.predicted[i]}});
     result_extra["residuals"] = std::move(residuals);
   } else {
-    const std::string soil_file =
-        args.soil_file.empty() ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
-                               : args.soil_file;
-    const std::string imitator_file =
-        args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
-                                   : args.imitator_file;
+    const std::string soil_file = soil_file_or_default(args.soil_file);
+    const std::string imitator_file = imitator_file_or_default(args.imitator_file);
     const Soil soil = read_soil(soil_file);
     const Imitator imitator = read_imitator(imitator_file);
     const SoilLaw soil_law = derive_soil_law(soil);

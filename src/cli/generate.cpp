@@ -40,12 +40,8 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
   check("--linear-Pa-s-per-m", args.linear_Pa_s_per_m);
   if (!args.out_file.empty()) check_output_file("--out", args.out_file);
 
-  const std::string soil_file =
-      args.soil_file.empty() ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
-                             : args.soil_file;
-  const std::string imitator_file =
-      args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
-                                 : args.imitator_file;
+  const std::string soil_file = soil_file_or_default(args.soil_file);
+  const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
   ResistanceLaw law = derive_soil_law(soil).law;

@@ -117,12 +117,8 @@ void run_simulate_planar(const SimulateArgs& args, std::ostream& out) {
                "centre of mass)",
                fmt::format("{}", args.stop_velocity_mps));
   }
-  const std::string soil_file =
-      args.soil_file.empty() ? (default_data_dir() / "soils" / "dry_loose_sand.toml").string()
-                             : args.soil_file;
-  const std::string imitator_file =
-      args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
-                                 : args.imitator_file;
+  const std::string soil_file = soil_file_or_default(args.soil_file);
+  const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
   const SoilLaw soil_law = derive_soil_law(soil);

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -34,11 +35,6 @@ using json = nlohmann::ordered_json;
 namespace {
 
 constexpr const char* kCheckpointFormat = "soilpen-reliability-checkpoint-1";
-
-/// A finite number, or null (an undefined CoV, an infinite bound).
-json finite_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
 
 /// True when started by mpirun/mpiexec (OpenMPI, MPICH/PMI or PMIx environments).
 bool launched_by_mpi() {
@@ -174,6 +170,65 @@ void save_checkpoint(const Checkpoint& c, const json& state) {
   write_file_atomically(c.file, j.dump(1) + "\n");
 }
 
+/// The estimate's keys, in the order every sampling method records them.
+void put_estimate(json& j, double p_failure, double ci_low, double ci_high, double confidence,
+                  double cov) {
+  j["p_initiation"] = 1 - p_failure;
+  j["p_failure"] = p_failure;
+  j["ci_low"] = ci_low;
+  j["ci_high"] = ci_high;
+  j["confidence"] = confidence;
+  j["cov"] = number_or_null(cov);
+}
+
+// A sampling method's state in a checkpoint, and back.
+json to_checkpoint(const MonteCarloState& s) {
+  return {{"samples", s.samples},
+          {"failures", s.failures},
+          {"solver_failures", failures_to_checkpoint(s.solver_failures)}};
+}
+
+json to_checkpoint(const ImportanceState& s) {
+  return {{"samples", s.samples},
+          {"hits", s.hits},
+          {"sum_w", s.sum_w},
+          {"sum_w2", s.sum_w2},
+          {"solver_failures", failures_to_checkpoint(s.solver_failures)}};
+}
+
+void from_checkpoint(const json& s, MonteCarloState& state) {
+  state =
+      MonteCarloState{s.at("samples").get<std::uint64_t>(), s.at("failures").get<std::uint64_t>(),
+                      failures_from_json(s.at("solver_failures"))};
+}
+
+void from_checkpoint(const json& s, ImportanceState& state) {
+  state = ImportanceState{s.at("samples").get<std::uint64_t>(), s.at("hits").get<std::uint64_t>(),
+                          s.at("sum_w").get<double>(), s.at("sum_w2").get<double>(),
+                          failures_from_json(s.at("solver_failures"))};
+}
+
+/// A sampling run's checkpoint: the state to resume from, when one was saved, and the
+/// callback that saves the state after each batch. Only the root rank reads and writes it.
+template <class State>
+struct Resumable {
+  std::optional<State> resume;
+  std::function<void(const State&)> on_batch;
+  const State* start() const { return resume ? &*resume : nullptr; }
+  std::uint64_t resumed_from() const { return resume ? resume->samples : 0; }
+};
+
+template <class State>
+Resumable<State> open_resumable(const std::string& file, const json& identity, bool root) {
+  const Checkpoint cp = open_checkpoint(root ? file : "", identity);
+  Resumable<State> r;
+  if (cp.saved) from_checkpoint(*cp.saved, r.resume.emplace());
+  r.on_batch = [cp, root](const State& s) {
+    if (root) save_checkpoint(cp, to_checkpoint(s));
+  };
+  return r;
+}
+
 void print_text(const json& j, std::ostream& out) {
   for (const auto& [key, value] : j.items()) {
     if (value.is_object() || value.is_array()) {
@@ -265,35 +320,17 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     // With a target CoV and no limit: up to 1e6 samples.
     o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 1000000 : 10000;
     o.target_cov = args.target_cov;
-    const Checkpoint cp = open_checkpoint(root ? args.checkpoint : "", identity);
-    std::optional<MonteCarloState> resume;
-    if (cp.saved) {
-      const json& s = *cp.saved;
-      resume = MonteCarloState{s.at("samples").get<std::uint64_t>(),
-                               s.at("failures").get<std::uint64_t>(),
-                               failures_from_json(s.at("solver_failures"))};
-    }
-    const auto on_batch = [&](const MonteCarloState& s) {
-      if (root)
-        save_checkpoint(cp, {{"samples", s.samples},
-                             {"failures", s.failures},
-                             {"solver_failures", failures_to_checkpoint(s.solver_failures)}});
-    };
+    const auto cp = open_resumable<MonteCarloState>(args.checkpoint, identity, root);
     const MonteCarloResult r =
-        crude_monte_carlo(d, g, *evaluator, o, resume ? &*resume : nullptr, on_batch, progress);
+        crude_monte_carlo(d, g, *evaluator, o, cp.start(), cp.on_batch, progress);
     p_failure = r.p_failure;
-    j["p_initiation"] = 1 - r.p_failure;
-    j["p_failure"] = r.p_failure;
-    j["ci_low"] = r.ci_low;
-    j["ci_high"] = r.ci_high;
-    j["confidence"] = o.confidence;
-    j["cov"] = finite_or_null(r.cov);
+    put_estimate(j, r.p_failure, r.ci_low, r.ci_high, o.confidence, r.cov);
     j["samples"] = r.state.samples;
     j["failures"] = r.state.failures;
     j["target_cov"] = args.target_cov;
     j["reached_target_cov"] = r.reached_target_cov;
     j["model_calls"] = r.model_calls;
-    j["resumed_from"] = resume ? resume->samples : 0;
+    j["resumed_from"] = cp.resumed_from();
     j["solver_failure_count"] = r.state.solver_failures.size();
     j["solver_failures"] = failures_json(model, r.state.solver_failures);
   } else if (method == "form" || method == "is") {
@@ -329,37 +366,16 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
       o.seed = args.seed;
       o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 100000 : 2000;
       o.target_cov = args.target_cov;
-      const Checkpoint cp = open_checkpoint(root ? args.checkpoint : "", identity);
-      std::optional<ImportanceState> resume;
-      if (cp.saved) {
-        const json& s = *cp.saved;
-        resume =
-            ImportanceState{s.at("samples").get<std::uint64_t>(), s.at("hits").get<std::uint64_t>(),
-                            s.at("sum_w").get<double>(), s.at("sum_w2").get<double>(),
-                            failures_from_json(s.at("solver_failures"))};
-      }
-      const auto on_batch = [&](const ImportanceState& s) {
-        if (root)
-          save_checkpoint(cp, {{"samples", s.samples},
-                               {"hits", s.hits},
-                               {"sum_w", s.sum_w},
-                               {"sum_w2", s.sum_w2},
-                               {"solver_failures", failures_to_checkpoint(s.solver_failures)}});
-      };
-      const ImportanceResult r = importance_sampling(
-          d, g, *evaluator, f.design_point, o, resume ? &*resume : nullptr, on_batch, progress);
+      const auto cp = open_resumable<ImportanceState>(args.checkpoint, identity, root);
+      const ImportanceResult r = importance_sampling(d, g, *evaluator, f.design_point, o,
+                                                     cp.start(), cp.on_batch, progress);
       p_failure = r.p_failure;
-      j["p_initiation"] = 1 - r.p_failure;
-      j["p_failure"] = r.p_failure;
-      j["ci_low"] = r.ci_low;
-      j["ci_high"] = r.ci_high;
-      j["confidence"] = 0.95;
-      j["cov"] = finite_or_null(r.cov);
+      put_estimate(j, r.p_failure, r.ci_low, r.ci_high, 0.95, r.cov);
       j["samples"] = r.state.samples;
       j["hits"] = r.state.hits;
       j["target_cov"] = args.target_cov;
       j["reached_target_cov"] = r.reached_target_cov;
-      j["resumed_from"] = resume ? resume->samples : 0;
+      j["resumed_from"] = cp.resumed_from();
       calls += r.model_calls;
       failures = r.state.solver_failures;
     }
@@ -375,19 +391,14 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
                  std::to_string(o.samples_per_level));
     const SubsetResult r = subset_simulation(d, g, *evaluator, o, progress);
     p_failure = r.p_failure;
-    j["p_initiation"] = 1 - r.p_failure;
-    j["p_failure"] = r.p_failure;
-    j["ci_low"] = r.ci_low;
-    j["ci_high"] = r.ci_high;
-    j["confidence"] = 0.95;
-    j["cov"] = finite_or_null(r.cov);
+    put_estimate(j, r.p_failure, r.ci_low, r.ci_high, 0.95, r.cov);
     j["samples_per_level"] = o.samples_per_level;
     j["reached_failure_domain"] = r.reached_failure_domain;
     json levels = json::array();
     for (const SubsetLevel& l : r.levels)
       levels.push_back({{"threshold_J", l.threshold},
                         {"conditional_probability", l.conditional_probability},
-                        {"cov", finite_or_null(l.cov)},
+                        {"cov", number_or_null(l.cov)},
                         {"acceptance_rate", l.acceptance_rate}});
     j["levels"] = levels;
     j["model_calls"] = r.model_calls;

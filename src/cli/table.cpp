@@ -8,6 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "common.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/reliability.hpp"
 #include "soilpen/table.hpp"
@@ -152,12 +153,9 @@ void run_table(const TableArgs& args, std::ostream& out) {
   const std::string charges_file = args.charges_file.empty()
                                        ? (default_data_dir() / "charges.toml").string()
                                        : args.charges_file;
-  const std::string imitator_file =
-      args.imitator_file.empty() ? (default_data_dir() / "imitators" / "trainer.toml").string()
-                                 : args.imitator_file;
+  const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   std::vector<Soil> soils;
-  if (args.soil_files.empty())
-    soils.push_back(read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml"));
+  if (args.soil_files.empty()) soils.push_back(read_soil(default_soil_file()));
   for (const std::string& f : args.soil_files) soils.push_back(read_soil(f));
   const Imitator imitator = read_imitator(imitator_file);
   const std::vector<Charge> charges = read_charges(charges_file);
