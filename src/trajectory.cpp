@@ -219,16 +219,33 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     return f.face + f.body;
   };
 
-  auto rhs = [&](double, const double* y, double* dy) -> int {
+  // Stopping at rest (v_stop = 0): the force law drops its static part at v = 0 (sigma_n = 0
+  // for vn <= 0), so the right-hand side jumps there from -(F(0+)/m - drive) < 0 to +drive > 0
+  // and no implicit Adams step can cross v = 0 (the corrector has no solution across a
+  // sliding-mode jump): CVODE shrank its steps without end and hit the step bound. The body is
+  // at rest there (the static strength holds it). So below v = 0 the right-hand side continues
+  // the forces' limit v -> 0+ (continuous across v = 0), the integrator steps over v = 0 and
+  // locates the root g0 = v; nothing past that root is used. Rigid nose only: with the cap
+  // the face may still crush as v -> 0+ (R A_f above the zone's static load), so that limit
+  // is not a continuous continuation of the coupled rates (and the sweep's cap runs stop).
+  const bool extend_past_rest = v_stop == 0 && !cap;
+  auto rhs = [&](double, const double* y_in, double* dy) -> int {
+    double y_rest[5];
+    const double* y = y_in;
+    if (extend_past_rest && !(y_in[kSpeed] > 0)) {
+      std::copy(y_in, y_in + n, y_rest);
+      y_rest[kSpeed] = std::numeric_limits<double>::min();
+      y = y_rest;
+    }
     if (!cap) {
       const double f = nose_force(y[kPath], y[kSpeed]);
-      dy[kPath] = y[kSpeed];
+      dy[kPath] = y_in[kSpeed];
       dy[kSpeed] = -f / mass + drive;
-      dy[kWork] = f * y[kSpeed];
+      dy[kWork] = f * y_in[kSpeed];
       return 0;
     }
     const CapForces f = cap_forces(y);
-    const double v = y[kSpeed], face_speed = v - f.crush_rate;
+    const double v = y_in[kSpeed], face_speed = v - f.crush_rate;
     dy[kPath] = face_speed;
     dy[kSpeed] = -(f.face + f.body) / mass + drive;
     dy[kWork] = f.face * face_speed + f.body * v;

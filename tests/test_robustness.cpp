@@ -3,10 +3,10 @@
 // resistance laws sigma_n = R + B rho vn^2 + C vn with R, B and C each over three decades (and
 // R = C = 0). Every solve must either end with a stop reason and finite numbers, conserve
 // energy (impact energy + gravity work = soil work + cap energy + final kinetic energy) to
-// 1e-5 of the impact energy, respect the step bound — or throw NumericalError. Never a NaN,
-// a hang or another exception. The stop velocity is the study's 2.5 m/s, or a quarter of the
-// impact speed below 2.5 m/s so that slow impacts are integrated too; soils with static
-// strength also run to rest (stop velocity 0).
+// 1e-5 of the impact energy, respect the step bound — or throw NumericalError, which none of
+// these cases does today (the test requires it). Never a NaN, a hang or another exception. The stop
+// velocity is the study's 2.5 m/s, or a quarter of the impact speed below 2.5 m/s so that slow
+// impacts are integrated too; soils with static strength also run to rest (stop velocity 0).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -159,6 +159,9 @@ TEST(RobustnessSweep, ExtremeButLegalInputs) {
       "robustness sweep: %d solved (at most %ld steps), %d NumericalError, %zu failed checks\n",
       solved, most_steps, numerical_errors, failures.size());
   EXPECT_TRUE(failures.empty()) << failures.size() << " failures";
+  // Every case here is legal and physical: since the stop at rest is a root (trajectory.cpp),
+  // none hits the step bound either (before, 2 of them did).
+  EXPECT_EQ(numerical_errors, 0);
   for (std::size_t i = 0; i < failures.size() && i < 20; ++i) ADD_FAILURE() << failures[i];
 }
 

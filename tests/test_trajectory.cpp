@@ -573,6 +573,60 @@ TEST(TrajectoryForceHistory, AtRestLastSampleHoldsStaticForce) {
   EXPECT_EQ(result.history.back().velocity_mps, 0.0);
 }
 
+// ---------------------------------------------------------------------------------------
+// Regression: a stop at rest (v_stop = 0) where a large linear term C makes the speed decay
+// slowly and the static strength holds the body. The force law drops its static part at
+// v = 0, so the right-hand side jumps there; CVODE used to shrink its steps without end and
+// throw the step-bound NumericalError (2 of the 3360 runs of the robustness sweep: R = 1e4 Pa,
+// B = 0.1 or 10, C = 1e6 Pa s/m, the trainer without its cap, 10 m/s, 90 deg).
+//  * Flat nose, gravity on, CVODE for the whole run (closed_form_tail = false): with
+//    c0' = c0 - m g > 0 and c1^2 > 4 c0' c2 the force c0' + c1 v + c2 v^2 has the real roots
+//    r1 > r2 (both < 0), and from m v dv/dz = -F, m dv/dt = -F
+//      P = m/(c2 (r1 - r2)) [r1 ln((V0 - r1)/(-r1)) - r2 ln((V0 - r2)/(-r2))],
+//      t = m/(c2 (r1 - r2)) [ln((V0 - r1)/(-r1)) - ln((V0 - r2)/(-r2))];
+//    path and time within 1e-6 relative, stop reason at_rest, final speed exactly 0.
+//  * The trainer cases of the sweep: at rest within a few hundred steps, energy balance within
+//    1e-6, the static force at rest holds the body (>= m g), and the depth agrees with a
+//    rel_tol 1e-12 run within 1e-6 relative.
+TEST(TrajectoryStop, AtRestWithLargeLinearTermIsARoot) {
+  const double R = 1e4, B = 0.1, C = 1e6, g = 9.80665, V0 = 10;
+  {
+    const PenetrationModel model(flat_imitator(), make_law(R, B, C));
+    TrajectoryOptions options;
+    options.stop_velocity_mps = 0;
+    options.closed_form_tail = false;
+    const TrajectoryResult r = model.solve(impact(V0), options);
+    const double c0 = kArea * R - kMass * g, c1 = kArea * C, c2 = kArea * B * kRho;
+    ASSERT_GT(c0, 0);
+    const double disc = std::sqrt(c1 * c1 - 4 * c0 * c2);
+    const double r1 = (-c1 + disc) / (2 * c2), r2 = (-c1 - disc) / (2 * c2);
+    const double l1 = std::log((V0 - r1) / -r1), l2 = std::log((V0 - r2) / -r2);
+    const double path = kMass / (c2 * (r1 - r2)) * (r1 * l1 - r2 * l2);
+    const double time = kMass / (c2 * (r1 - r2)) * (l1 - l2);
+    EXPECT_EQ(r.stop_reason, StopReason::at_rest);
+    EXPECT_EQ(r.final_velocity_mps, 0.0);
+    EXPECT_LT(rel_err(r.path_m, path), 1e-6) << r.path_m << " vs " << path;
+    EXPECT_LT(rel_err(r.time_s, time), 1e-6) << r.time_s << " vs " << time;
+  }
+  const Imitator trainer = trainer_imitator();
+  for (const double b : {0.1, 10.0}) {
+    const PenetrationModel model(trainer, make_law(R, b, C));
+    TrajectoryOptions options;
+    options.stop_velocity_mps = 0;
+    options.use_cap = false;
+    const TrajectoryResult r = model.solve(impact(V0), options);
+    EXPECT_EQ(r.stop_reason, StopReason::at_rest) << "B = " << b;
+    EXPECT_EQ(r.final_velocity_mps, 0.0);
+    EXPECT_LT(r.steps, 1000) << "B = " << b;
+    EXPECT_LT(r.energy_balance_rel_error, 1e-6) << "B = " << b;
+    EXPECT_GE(model.force(r.path_m, std::numeric_limits<double>::min()), kMass * g) << "B = " << b;
+    TrajectoryOptions tight = options;
+    tight.rel_tol = 1e-12;
+    const TrajectoryResult reference = model.solve(impact(V0), tight);
+    EXPECT_LT(rel_err(r.depth_m, reference.depth_m), 1e-6) << "B = " << b;
+  }
+}
+
 }  // namespace
 
 namespace {
