@@ -15,6 +15,7 @@
 #include "soilpen/hydrostat.hpp"
 #include "soilpen/imitator.hpp"
 #include "soilpen/io.hpp"
+#include "soilpen/observations.hpp"
 #include "soilpen/soil.hpp"
 #include "soilpen/uncertainty.hpp"
 #include "soilpen/young.hpp"
@@ -41,6 +42,9 @@ const std::map<std::string, Reader>& readers() {
       {"fuzz_read_uncertainty_spec",
        [](const fs::path& p) { (void)soilpen::read_uncertainty_spec(p); }},
       {"fuzz_read_hydrostat_csv", [](const fs::path& p) { (void)soilpen::read_hydrostat_csv(p); }},
+      {"fuzz_read_observations", [](const fs::path& p) { (void)soilpen::read_observations(p); }},
+      {"fuzz_read_force_history", [](const fs::path& p) { (void)soilpen::read_force_history(p); }},
+      {"fuzz_read_shot_history", [](const fs::path& p) { (void)soilpen::read_shot_history(p); }},
   };
   return r;
 }
@@ -81,6 +85,22 @@ TEST(FuzzCorpus, SeedsReadCleanly) {
   const int n = run_inputs("corpus", &accepted);
   EXPECT_GE(n, 6);
   EXPECT_EQ(accepted, n) << "every seed is a valid input";
+}
+
+// Every libFuzzer target (fuzz/fuzz_*.cpp) has its reader here and a non-empty seed corpus,
+// so that a new target cannot go without the corpus tools/fuzz starts from.
+TEST(FuzzCorpus, EveryTargetHasAReaderAndSeeds) {
+  int targets = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(SOILPEN_SOURCE_DIR) / "fuzz")) {
+    const fs::path& p = entry.path();
+    if (p.extension() != ".cpp" || p.stem().string().rfind("fuzz_", 0) != 0) continue;
+    ++targets;
+    const std::string target = p.stem().string();
+    EXPECT_TRUE(readers().count(target)) << "no reader in this test for " << target;
+    const fs::path seeds = kFuzz / "corpus" / target;
+    EXPECT_TRUE(fs::is_directory(seeds) && !fs::is_empty(seeds)) << "no seeds in " << seeds;
+  }
+  EXPECT_EQ(targets, static_cast<int>(readers().size()));
 }
 
 // Each regression input is bad input that a reader once accepted or crashed on: it must now

@@ -10,7 +10,7 @@ kink at full embedment (z = nose length) is an event where the integration resta
 soilpen. Integrated with DOP853 at rtol 1e-12, atol 1e-15 m and m/s (a tight tolerance:
 the peer's own error is far below the 1e-5 agreement target).
 
-Prints JSON: the peer's path and depth, soilpen's, their relative difference, and the
+Prints JSON: the peer's path and depth, soilpen's, their relative differences, and the
 median wall time of one peer solve over --repeat solves (spline set-up excluded, as
 soilpen's per-solve time excludes its nose table). Uses Debian's python3-scipy
 (/usr/bin/python3; tools/peer installs it).
@@ -108,17 +108,21 @@ def main():
         prob.solve()
         times.append(time.perf_counter() - start)
     angle = math.radians(p["impact_angle_deg"])
+    depth = path * math.sin(angle)
     ref = p["soilpen"]
     out = {
         "peer": "scipy.integrate.solve_ivp DOP853 rtol 1e-12",
         "scipy_path_m": path,
-        "scipy_depth_m": path * math.sin(angle),
+        "scipy_depth_m": depth,
         "scipy_time_s": t_stop,
         "scipy_stop_reason": reason,
         "soilpen_path_m": ref["path_m"],
         "soilpen_time_s": ref["time_s"],
         "soilpen_stop_reason": ref["stop_reason"],
         "path_rel_diff": abs(ref["path_m"] - path) / abs(path) if path != 0 else abs(ref["path_m"]),
+        "soilpen_depth_m": ref["depth_m"],
+        "depth_rel_diff": (abs(ref["depth_m"] - depth) / abs(depth) if depth != 0
+                           else abs(ref["depth_m"])),
         "scipy_solve_median_s": statistics.median(times),
         "scipy_solve_min_s": min(times),
         "scipy_solve_max_s": max(times),
