@@ -24,6 +24,7 @@
 #include "soilpen/hydrostat.hpp"
 #include "soilpen/imitator.hpp"
 #include "soilpen/io.hpp"
+#include "soilpen/law_cache.hpp"
 #include "soilpen/nose.hpp"
 #include "soilpen/resistance_law.hpp"
 #include "soilpen/soil.hpp"
@@ -441,7 +442,7 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   Imitator imitator = read_imitator(imitator_file);
   SoilLaw soil_law;
   if (args.fit_file.empty()) {
-    soil_law = derive_soil_law(soil);
+    soil_law = derive_soil_law_cached(soil);
   } else {
     // A fitted record replaces the soil's law (and the friction, when it was fitted).
     const FitRecord fit = read_fit_record(args.fit_file);
@@ -553,7 +554,7 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
 void run_law(const LawArgs& args, std::ostream& out) {
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const Soil soil = read_soil(soil_file);
-  const SoilLaw soil_law = derive_soil_law(soil);
+  const SoilLaw soil_law = derive_soil_law_cached(soil);
   const json report = law_report_json(soil_law, soil_file);
   require_finite(report, "");
   if (args.format == Format::json) {
