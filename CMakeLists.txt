@@ -60,6 +60,16 @@ if(SOILPEN_BUILD_TESTS)
   add_dependencies(soilpen_tests soilpen)
   gtest_discover_tests(soilpen_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                        DISCOVERY_TIMEOUT 60)
+  # The hidden-effect suite of `diagnose` (tests/hidden): minutes, not seconds, so it carries
+  # the label `long` (`ctest -LE long` skips it; the sanitizer pass of tools/check does).
+  file(GLOB SOILPEN_HIDDEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/hidden/*.cpp)
+  if(SOILPEN_HIDDEN_SOURCES)
+    add_executable(soilpen_hidden_tests ${SOILPEN_HIDDEN_SOURCES})
+    target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS})
+    target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core GTest::gtest GTest::gtest_main)
+    gtest_discover_tests(soilpen_hidden_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                         DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 900)
+  endif()
 endif()
 
 if(SOILPEN_BUILD_BENCH)

@@ -265,9 +265,15 @@ std::vector<double> history_values(const TrajectoryResult& r, const ShotHistory&
 /// One shot under a shot model: the straight path (PenetrationModel) or the planar model,
 /// whose history is mapped onto the trajectory's samples (force: the magnitude of the soil
 /// load, unfiltered; deceleration: that over the mass).
+/// `straight` (optional) is a straight-path model of this imitator to re-law rather than
+/// rebuild.
 TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
-                            const ImpactConditions& impact, const TrajectoryOptions& options) {
-  if (!model.planar) return PenetrationModel(imitator, model.law).solve(impact, options);
+                            const ImpactConditions& impact, const TrajectoryOptions& options,
+                            const PenetrationModel* straight = nullptr) {
+  if (!model.planar) {
+    if (straight) return straight->with_law(model.law).solve(impact, options);
+    return PenetrationModel(imitator, model.law).solve(impact, options);
+  }
   PlanarOptions planar;
   planar.stop_velocity_mps = options.stop_velocity_mps;
   planar.t_max_s = options.t_max_s;
@@ -292,7 +298,10 @@ TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
 class Engine {
  public:
   Engine(const ForwardSetup& setup, const DiagnosisData& data, std::vector<double> depth_sigma)
-      : setup_(setup), data_(data), depth_sigma_(std::move(depth_sigma)) {
+      : setup_(setup),
+        data_(data),
+        depth_sigma_(std::move(depth_sigma)),
+        straight_(setup.imitator, setup.law) {
     has_history_.assign(data.observations.rows.size(), false);
     for (const std::size_t shot : data.history_shot) has_history_[shot] = true;
   }
@@ -360,7 +369,10 @@ class Engine {
       if (!models[i].law.valid()) {
         throw NumericalError(fmt::format("the extended law is not valid at shot line {}", o.line));
       }
-      results[k] = solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options);
+      // The shared straight model serves every shot of the file's mass.
+      const PenetrationModel* straight = std::isnan(o.mass_kg) ? &straight_ : nullptr;
+      results[k] =
+          solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options, straight);
     });
     std::vector<double> out;
     out.reserve(residual_count());
@@ -379,6 +391,7 @@ class Engine {
   const DiagnosisData& data_;
   std::vector<double> depth_sigma_;
   std::vector<bool> has_history_;
+  PenetrationModel straight_;  ///< the imitator's straight-path model, re-lawed per solve
 };
 
 void score(CandidateResult& r, std::size_t n_depths) {
@@ -578,14 +591,42 @@ Diagnosis diagnose(const ForwardSetup& setup, const DiagnosisData& data,
         }
         LeastSquaresOptions local = baseline_options;
         local.optimizer.global = GlobalMethod::none;
-        bool have = false;
-        for (const std::vector<double>& start : candidate->starts(data, base)) {
-          for (std::size_t j = 0; j < start.size(); ++j) constants[2 + j].initial = start[j];
-          LeastSquaresReport r =
-              fit_least_squares(problem_for(engine, candidate.get(), constants), local);
-          if (!have || r.chi2 < result.report.chi2) result.report = std::move(r);
-          have = true;
+        // R and B start at the baseline's optimum, clamped into their bounds (the scaled
+        // optimiser can return a bound plus a rounding error).
+        for (std::size_t j = 0; j < 2; ++j) {
+          constants[j].initial =
+              std::clamp(constants[j].initial, constants[j].lower, constants[j].upper);
         }
+        const std::vector<std::vector<double>> starts = candidate->starts(data, base);
+        if (starts.size() > 1) {
+          // Several starts (a multimodal misfit): a short local run from each, then the
+          // full polish from the best of them.
+          LeastSquaresOptions scout = local;
+          scout.optimizer.local_evaluations = std::max(20, options.local_evaluations / 5);
+          const LeastSquaresProblem problem = problem_for(engine, candidate.get(), constants);
+          double best_chi2 = std::numeric_limits<double>::infinity();
+          std::vector<double> best_values;
+          for (const std::vector<double>& start : starts) {
+            for (std::size_t j = 0; j < start.size(); ++j) constants[2 + j].initial = start[j];
+            const OptimizationReport r = minimize(
+                constants,
+                [&](const std::vector<double>& theta) {
+                  return weighted_sum_of_squares(problem, theta);
+                },
+                scout.optimizer);
+            if (r.objective < best_chi2) {
+              best_chi2 = r.objective;
+              best_values = r.values;
+            }
+          }
+          for (std::size_t j = 0; j < constants.size(); ++j)
+            constants[j].initial =
+                std::clamp(best_values[j], constants[j].lower, constants[j].upper);
+        } else if (!starts.empty()) {
+          for (std::size_t j = 0; j < starts.front().size(); ++j)
+            constants[2 + j].initial = starts.front()[j];
+        }
+        result.report = fit_least_squares(problem_for(engine, candidate.get(), constants), local);
         result.fitted = true;
         score(result, n_depths);
         if (extra.empty()) {
@@ -815,9 +856,18 @@ HiddenEffect effect_of_size(const std::string& cause, double size) {
   return {cause, {size}};
 }
 
+std::string power_size_name(const std::string& cause) {
+  if (cause == "surface_layer") return "layer_Pa (h_m = 0.05)";
+  const std::unique_ptr<Candidate> candidate = make_candidate(cause);
+  const std::vector<FreeConstant> constants = candidate->constants(DiagnosisData{}, {});
+  return constants.empty() ? "(none: the planar model itself)"
+                           : constants[candidate->size_index()].name;
+}
+
 std::vector<PowerResult> power_analysis(const ForwardSetup& setup, const CampaignDesign& design,
                                         const std::vector<std::string>& causes, int repeats,
-                                        const DiagnoseOptions& options) {
+                                        const DiagnoseOptions& options,
+                                        const PowerProgress& progress) {
   if (!design.valid()) throw std::invalid_argument("CampaignDesign: invalid");
   if (repeats < 1) throw std::invalid_argument("power analysis: repeats >= 1");
   std::vector<PowerResult> out;
@@ -826,25 +876,32 @@ std::vector<PowerResult> power_analysis(const ForwardSetup& setup, const Campaig
     PowerResult r;
     r.cause = cause;
     r.repeats = repeats;
-    r.sizes = default_power_sizes(cause);
-    std::unique_ptr<Candidate> candidate = make_candidate(cause);
-    const std::vector<FreeConstant> constants = candidate->constants(DiagnosisData{}, setup.law);
-    r.size_name = constants.empty() ? "(none: the planar model itself)"
-                                    : constants[candidate->size_index()].name;
+    r.needed = needed;
+    r.size_name = power_size_name(cause);
     r.smallest_detected = std::numeric_limits<double>::quiet_NaN();
-    for (const double size : r.sizes) {
-      int named = 0;
-      for (int k = 0; k < repeats; ++k) {
+    const double moisture =
+        cause == "moisture_cohesion" && design.moisture_max <= 0 ? 0.2 : design.moisture_max;
+    for (const double size : default_power_sizes(cause)) {
+      int named = 0, tried = 0;
+      // Stop a size as soon as its verdict is settled: `needed` hits reached, or too many
+      // misses to reach them.
+      while (tried < repeats && named < needed && tried - named <= repeats - needed) {
         DepthNoise noise = design.noise;
-        noise.seed = design.noise.seed + static_cast<std::uint64_t>(k);
-        const double moisture =
-            cause == "moisture_cohesion" && design.moisture_max <= 0 ? 0.2 : design.moisture_max;
+        noise.seed = design.noise.seed + static_cast<std::uint64_t>(tried);
         const DiagnosisData data = generate_with_effect(
             setup, design.shots, noise, effect_of_size(cause, size), design.histories, moisture);
-        if (diagnose(setup, data, options).cause == cause) ++named;
+        const std::string answer = diagnose(setup, data, options).cause;
+        if (answer == cause) ++named;
+        ++tried;
+        if (progress) progress(cause, size, tried, answer);
       }
+      r.sizes.push_back(size);
       r.named.push_back(named);
-      if (named >= needed && std::isnan(r.smallest_detected)) r.smallest_detected = size;
+      r.tried.push_back(tried);
+      if (named >= needed) {
+        r.smallest_detected = size;
+        break;  // larger sizes are taken as detected too: the signal grows with the size
+      }
     }
     out.push_back(std::move(r));
   }

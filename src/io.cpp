@@ -3,7 +3,6 @@
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,12 +14,14 @@
 #include <fstream>
 #include <initializer_list>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string_view>
 #include <system_error>
 
 #include "soilpen/ballistics.hpp"
 #include "soilpen/cap.hpp"
+#include "soilpen/discrepancy.hpp"
 #include "soilpen/fit.hpp"
 #include "soilpen/hydrostat.hpp"
 #include "soilpen/imitator.hpp"
@@ -376,25 +377,26 @@ std::vector<std::pair<double, double>> read_profile(const TableReader& nose, dou
   return table;
 }
 
-/// A per-zone array `name` of exactly three numbers (tip first); `ok` checks each entry in the
-/// file's units. Errors name the entry (cap.zone_thickness_mm[2]) and its line.
+/// An array of numbers `name` of `table`: exactly `count` of them (or at least one when
+/// count is 0), each finite and accepted by `ok`; `expected_array` describes the array and
+/// `expected_entry` one element.
 template <typename Ok>
-std::array<double, 3> read_zone_array(const TableReader& cap, std::string_view name,
-                                      const std::string& expected_entry, Ok ok) {
-  const std::string expected_array = fmt::format(
-      "an array of exactly 3 numbers, one per zone, tip first, each {}", expected_entry);
-  const toml::node& node = cap.require(name, expected_array);
+std::vector<double> read_number_array(const TableReader& table, std::string_view name,
+                                      const std::string& expected_array,
+                                      const std::string& expected_entry, Ok ok,
+                                      std::size_t count = 0) {
+  const toml::node& node = table.require(name, expected_array);
   const auto* array = node.as_array();
   if (array == nullptr) {
-    cap.fail(line_of(node), name, fmt::format("{}, got {}", expected_array, type_name(node)));
+    table.fail(line_of(node), name, fmt::format("{}, got {}", expected_array, type_name(node)));
   }
-  if (array->size() != 3) {
-    cap.fail(line_of(node), name,
-             fmt::format("{}, got {} value{}", expected_array, array->size(),
-                         array->size() == 1 ? "" : "s"));
+  if (count > 0 ? array->size() != count : array->empty()) {
+    table.fail(line_of(node), name,
+               fmt::format("{}, got {} value{}", expected_array, array->size(),
+                           array->size() == 1 ? "" : "s"));
   }
-  std::array<double, 3> values{};
-  for (std::size_t i = 0; i < 3; ++i) {
+  std::vector<double> values;
+  for (std::size_t i = 0; i < array->size(); ++i) {
     const toml::node& element = *array->get(i);
     const std::string entry = fmt::format("{}[{}]", name, i);
     const int line = line_of(element) > 0 ? line_of(element) : line_of(node);
@@ -404,14 +406,27 @@ std::array<double, 3> read_zone_array(const TableReader& cap, std::string_view n
     } else if (const auto* floating = element.as_floating_point()) {
       value = floating->get();
     } else {
-      cap.fail(line, entry, fmt::format("{}, got {}", expected_entry, type_name(element)));
+      table.fail(line, entry, fmt::format("{}, got {}", expected_entry, type_name(element)));
     }
     if (!std::isfinite(value) || !ok(value)) {
-      cap.fail(line, entry, fmt::format("{}, got {}", expected_entry, value));
+      table.fail(line, entry, fmt::format("{}, got {}", expected_entry, value));
     }
-    values[i] = value;
+    values.push_back(value);
   }
   return values;
+}
+
+/// A per-zone array `name` of exactly three numbers (tip first); `ok` checks each entry in the
+/// file's units. Errors name the entry (cap.zone_thickness_mm[2]) and its line.
+template <typename Ok>
+std::array<double, 3> read_zone_array(const TableReader& cap, std::string_view name,
+                                      const std::string& expected_entry, Ok ok) {
+  const std::vector<double> v = read_number_array(
+      cap, name,
+      fmt::format("an array of exactly 3 numbers, one per zone, tip first, each {}",
+                  expected_entry),
+      expected_entry, ok, 3);
+  return {v[0], v[1], v[2]};
 }
 
 /// The [cap] table: the detonator cap's geometry, material and initiation criterion (see
@@ -744,7 +759,8 @@ ObservationSet read_observations(const fs::path& path) {
     if (csv.has_column("mass_kg")) {
       o.mass_kg = cell("mass_kg");
       if (!(o.mass_kg > 0)) {
-        throw InputError(csv.file, line, "mass_kg", fmt::format("a mass > 0 kg, got {}", o.mass_kg));
+        throw InputError(csv.file, line, "mass_kg",
+                         fmt::format("a mass > 0 kg, got {}", o.mass_kg));
       }
     }
     o.soil = soil[i];
@@ -778,20 +794,21 @@ ForceHistory read_force_history(const fs::path& path) {
     const auto cell = [&](const char* name) { return csv.rows[i][csv.column(name)]; };
     if (by_time) {
       const double t = cell("t_s");
-      if (!(t >= 0)) throw InputError(csv.file, line, "t_s", fmt::format("a time >= 0 s, got {}", t));
+      if (!(t >= 0))
+        throw InputError(csv.file, line, "t_s", fmt::format("a time >= 0 s, got {}", t));
       if (i > 0 && !(t > history.t_s.back())) {
-        throw InputError(csv.file, line, "t_s",
-                         fmt::format("strictly increasing times, got {} after {}", t,
-                                     history.t_s.back()));
+        throw InputError(
+            csv.file, line, "t_s",
+            fmt::format("strictly increasing times, got {} after {}", t, history.t_s.back()));
       }
       history.t_s.push_back(t);
     }
     if (by_depth) {
       const double z = cell("depth_m");
       if (i > 0 && !(z >= history.depth_m.back())) {
-        throw InputError(csv.file, line, "depth_m",
-                         fmt::format("non-decreasing depths, got {} after {}", z,
-                                     history.depth_m.back()));
+        throw InputError(
+            csv.file, line, "depth_m",
+            fmt::format("non-decreasing depths, got {} after {}", z, history.depth_m.back()));
       }
       history.depth_m.push_back(z);
     }
@@ -811,9 +828,12 @@ ForceHistory read_force_history(const fs::path& path) {
 
 const char* to_string(HistoryKind kind) {
   switch (kind) {
-    case HistoryKind::force_vs_depth: return "force_vs_depth";
-    case HistoryKind::velocity_vs_time: return "velocity_vs_time";
-    case HistoryKind::deceleration_vs_time: return "deceleration_vs_time";
+    case HistoryKind::force_vs_depth:
+      return "force_vs_depth";
+    case HistoryKind::velocity_vs_time:
+      return "velocity_vs_time";
+    case HistoryKind::deceleration_vs_time:
+      return "deceleration_vs_time";
   }
   return "?";
 }
@@ -824,10 +844,10 @@ ShotHistory read_shot_history(const fs::path& path) {
     HistoryKind kind;
     const char *x, *y, *sigma;
   };
-  const Layout layouts[] = {{HistoryKind::force_vs_depth, "depth_m", "force_N", "sigma_N"},
-                            {HistoryKind::velocity_vs_time, "t_s", "velocity_mps", "sigma_mps"},
-                            {HistoryKind::deceleration_vs_time, "t_s", "deceleration_mps2",
-                             "sigma_mps2"}};
+  const Layout layouts[] = {
+      {HistoryKind::force_vs_depth, "depth_m", "force_N", "sigma_N"},
+      {HistoryKind::velocity_vs_time, "t_s", "velocity_mps", "sigma_mps"},
+      {HistoryKind::deceleration_vs_time, "t_s", "deceleration_mps2", "sigma_mps2"}};
   const Layout* layout = nullptr;
   for (const Layout& l : layouts) {
     if (csv.has_column(l.y)) layout = &l;
@@ -857,16 +877,16 @@ ShotHistory read_shot_history(const fs::path& path) {
   for (std::size_t i = 0; i < csv.rows.size(); ++i) {
     const int line = csv.line_numbers[i];
     if (shots[i] != history.shot || shots[i].empty()) {
-      throw InputError(csv.file, line, "shot",
-                       fmt::format("one non-empty shot id throughout ('{}'), got '{}'",
-                                   history.shot, shots[i]));
+      throw InputError(
+          csv.file, line, "shot",
+          fmt::format("one non-empty shot id throughout ('{}'), got '{}'", history.shot, shots[i]));
     }
     const double x = csv.rows[i][csv.column(layout->x)];
     const double s = csv.rows[i][csv.column(layout->sigma)];
     if (i > 0 && !(x > history.x.back())) {
-      throw InputError(csv.file, line, layout->x,
-                       fmt::format("strictly increasing values, got {} after {}", x,
-                                   history.x.back()));
+      throw InputError(
+          csv.file, line, layout->x,
+          fmt::format("strictly increasing values, got {} after {}", x, history.x.back()));
     }
     if (!(s > 0)) {
       throw InputError(csv.file, line, layout->sigma,
@@ -1131,6 +1151,78 @@ std::vector<Charge> read_charges(const fs::path& path) {
     name_lines.push_back(name_line);
   }
   return charges;
+}
+
+// -----------------------------------------------------------------------------------------
+// Campaign design (for the power analysis of `soilpen diagnose --power`)
+// -----------------------------------------------------------------------------------------
+
+CampaignDesign read_campaign_design(const fs::path& path) {
+  const toml::table root_table = parse_toml(path);
+  const TableReader root(path.string(), root_table, "");
+  root.reject_unknown_keys({"velocities_mps", "angles_deg", "replicates", "depth_noise_rel",
+                            "depth_noise_abs_mm", "moisture_max", "seed", "history"});
+  CampaignDesign design;
+  design.shots.velocities_mps =
+      read_number_array(root, "velocities_mps", "an array of impact velocities in m/s",
+                        "a finite number > 0 in m/s", positive);
+  design.shots.angles_deg =
+      read_number_array(root, "angles_deg", "an array of impact angles in degrees",
+                        "an angle in (0, 90] degrees", [](double a) { return a > 0 && a <= 90; });
+  const double replicates = root.number("replicates", "a whole number >= 1 of shots per condition",
+                                        [](double r) { return r >= 1 && r == std::floor(r); });
+  if (replicates > 1e6) {
+    root.fail(line_of(*root.find("replicates")), "replicates",
+              fmt::format("a whole number of shots per condition <= 1e6, got {}", replicates));
+  }
+  design.shots.replicates = static_cast<int>(replicates);
+  design.noise.relative = root.optional_number(
+      "depth_noise_rel", "a relative depth noise >= 0 (a fraction)", non_negative, 0.0);
+  design.noise.absolute_m = root.optional_number(
+      "depth_noise_abs_mm", "an absolute depth noise >= 0 in mm", non_negative, 0.0, kMm);
+  if (!(design.noise.relative > 0 || design.noise.absolute_m > 0)) {
+    root.fail(root.line(), "depth_noise_rel",
+              "a depth noise > 0: depth_noise_rel or depth_noise_abs_mm (a campaign measures with "
+              "some noise)");
+  }
+  design.moisture_max = root.optional_number(
+      "moisture_max", "the largest moisture >= 0 (a covariate uniform in [0, max])", non_negative,
+      0.0);
+  const double seed = root.optional_number(
+      "seed", "a whole number >= 0 below 2^53 seeding the noise",
+      [](double v) { return v >= 0 && v < 9007199254740992.0 && v == std::floor(v); },
+      static_cast<double>(design.noise.seed));
+  design.noise.seed = static_cast<std::uint64_t>(seed);
+  if (const toml::table* h = root.optional_table("history")) {
+    const TableReader history = root.sub(*h, "history");
+    history.reject_unknown_keys({"quantity", "points", "noise_rel"});
+    design.histories.enabled = true;
+    const std::string quantity =
+        history.string("quantity", "one of force_vs_depth, velocity_vs_time, deceleration_vs_time");
+    bool known = false;
+    for (const HistoryKind kind : {HistoryKind::force_vs_depth, HistoryKind::velocity_vs_time,
+                                   HistoryKind::deceleration_vs_time}) {
+      if (quantity == to_string(kind)) {
+        design.histories.kind = kind;
+        known = true;
+      }
+    }
+    if (!known) {
+      history.fail(line_of(*history.find("quantity")), "quantity",
+                   fmt::format("one of force_vs_depth, velocity_vs_time, deceleration_vs_time, "
+                               "got '{}'",
+                               quantity));
+    }
+    const double points = history.optional_number(
+        "points", "a whole number of points per history, 3 to 10000",
+        [](double p) { return p >= 3 && p <= 10000 && p == std::floor(p); },
+        static_cast<double>(design.histories.points));
+    design.histories.points = static_cast<int>(points);
+    design.histories.noise_relative = history.optional_number(
+        "noise_rel", "a noise > 0 per point, as a fraction of the history's peak", positive,
+        design.histories.noise_relative);
+  }
+  return design;
 }
 
 // -----------------------------------------------------------------------------------------

@@ -44,6 +44,13 @@ PenetrationModel::PenetrationModel(const Imitator& imitator, const ResistanceLaw
   if (!(imitator_.mass_kg > 0)) throw std::invalid_argument("PenetrationModel: mass <= 0");
 }
 
+PenetrationModel PenetrationModel::with_law(const ResistanceLaw& law) const {
+  if (!law.valid()) throw std::invalid_argument("PenetrationModel: invalid resistance law");
+  PenetrationModel copy = *this;
+  copy.law_ = law;
+  return copy;
+}
+
 double PenetrationModel::force(double path_m, double speed_mps) const {
   return nose_.axial_force_fast(law_, path_m, speed_mps);
 }

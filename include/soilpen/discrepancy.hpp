@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -176,21 +177,35 @@ struct CampaignDesign {
 
 struct PowerResult {
   std::string cause;
-  std::string size_name;
-  std::vector<double> sizes;  ///< the sizes tried, increasing
-  std::vector<int> named;     ///< repeats (of `repeats`) in which the cause was named
+  std::string size_name;      ///< what the sizes measure (see power_size_name)
+  std::vector<double> sizes;  ///< the sizes tried, increasing, up to the first detected one
+  std::vector<int> named;     ///< per size: repeats in which the cause was named
+  std::vector<int> tried;     ///< per size: repeats run (fewer once the verdict is settled)
   int repeats = 0;
-  /// The smallest size named in at least 9 of 10 repeats (scaled to `repeats`); NaN when
-  /// none of the sizes tried is.
+  int needed = 0;  ///< hits out of `repeats` that count as detected: 9 of 10, rounded up
+  /// The smallest size named in at least `needed` of `repeats`; NaN when none of the sizes
+  /// tried is.
   double smallest_detected = 0;
 };
 
-/// For each cause: data generated on the design with the effect at each size (the other
-/// extension constants at `fixed`), seeds seed, seed+1, ... per repeat, diagnosed with all
-/// candidates; counts how often the right cause is named.
+/// Called after each repeat: the cause, the size, the repeats run at that size, the answer.
+using PowerProgress =
+    std::function<void(const std::string& cause, double size, int tried, const std::string&)>;
+
+/// For each cause, over its default sizes in increasing order: data generated on the design
+/// with the effect at that size (seeds design.noise.seed + 0, 1, ... per repeat), diagnosed
+/// with `options`' candidates; a size counts as detected when the right cause is named in
+/// 9 of 10 repeats (scaled to `repeats`). A size stops as soon as its verdict is settled and
+/// the scan stops at the first detected size: detection is taken to grow with the size
+/// (the effect's signal does), so the larger sizes are not run.
 std::vector<PowerResult> power_analysis(const ForwardSetup& setup, const CampaignDesign& design,
                                         const std::vector<std::string>& causes, int repeats,
-                                        const DiagnoseOptions& options);
+                                        const DiagnoseOptions& options,
+                                        const PowerProgress& progress = {});
+
+/// What a cause's power sizes measure: its size constant, or for surface_layer the layer's
+/// extra strength at a thickness held at 0.05 m.
+std::string power_size_name(const std::string& cause);
 
 /// The default sizes tried per cause and the extension values for a size (e.g. the
 /// surface layer's thickness is held at 0.05 m while its strength varies).

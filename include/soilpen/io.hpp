@@ -22,6 +22,7 @@ struct ForceHistory;
 struct ShotHistory;
 struct FitRecord;
 struct YoungSoil;
+struct CampaignDesign;
 
 /// Bad input: a file that cannot be read, a malformed TOML/CSV, a missing key, a value of the
 /// wrong type, unit or range. The CLI maps it to exit code 2. The message names the file,
@@ -89,6 +90,12 @@ ForceHistory read_force_history(const std::filesystem::path& path);
 /// (t_s, velocity_mps, sigma_mps), (t_s, deceleration_mps2, sigma_mps2); x strictly
 /// increasing; at least 3 rows.
 ShotHistory read_shot_history(const std::filesystem::path& path);
+
+/// Reads a planned campaign for the power analysis (data/designs/README.md): velocities_mps,
+/// angles_deg, replicates, depth_noise_rel and/or depth_noise_abs_mm (> 0 together),
+/// optional moisture_max and seed, and an optional [history] table (quantity, points,
+/// noise_rel) for one history of the first shot of every condition.
+CampaignDesign read_campaign_design(const std::filesystem::path& path);
 
 /// Reads a soil TOML (see data/soils/README.md): Mat 14 constants, the hydrostat CSV it
 /// names (relative to the TOML's folder), and an optional [resistance] override.

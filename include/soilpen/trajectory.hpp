@@ -108,6 +108,11 @@ struct TrajectoryResult {
 class PenetrationModel {
  public:
   PenetrationModel(const Imitator& imitator, const ResistanceLaw& law);
+  /// The same imitator and discretised nose with another law: a copy, far cheaper than a new
+  /// model (building the nose's rings and moment table costs ~0.2 ms, a third of a solve),
+  /// for fits that solve one imitator under many laws. Throws std::invalid_argument for an
+  /// invalid law.
+  PenetrationModel with_law(const ResistanceLaw& law) const;
   /// Throws std::invalid_argument for invalid conditions/options, NumericalError when the
   /// integrator fails or the step bound is hit.
   TrajectoryResult solve(const ImpactConditions& impact,
