@@ -339,6 +339,7 @@ class Engine {
     std::map<std::vector<double>, std::size_t> index;
     std::vector<std::size_t> solve_of(rows.size());
     std::vector<std::size_t> representative;
+    std::vector<bool> record;  // per distinct solve: keep its history
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const ResistanceLaw& l = models[i].law;
       const double mass = std::isnan(rows[i].mass_kg) ? setup_.imitator.mass_kg : rows[i].mass_kg;
@@ -352,11 +353,15 @@ class Engine {
                               models[i].planar ? 1.0 : 0.0,
                               rows[i].velocity_mps,
                               rows[i].angle_deg,
-                              mass,
-                              has_history_[i] ? static_cast<double>(i) : -1.0};
+                              mass};
       const auto [it, inserted] = index.emplace(std::move(key), representative.size());
-      if (inserted) representative.push_back(i);
+      if (inserted) {
+        representative.push_back(i);
+        record.push_back(false);
+      }
       solve_of[i] = it->second;
+      // A shot with a history records it; its replicates share that solve.
+      if (has_history_[i]) record[it->second] = true;
     }
     std::vector<TrajectoryResult> results(representative.size());
     detail::parallel_for(representative.size(), setup_.threads, [&](std::size_t k) {
@@ -365,7 +370,7 @@ class Engine {
       Imitator imitator = setup_.imitator;
       if (!std::isnan(o.mass_kg)) imitator.mass_kg = o.mass_kg;
       TrajectoryOptions options = setup_.trajectory;
-      options.record_history = has_history_[i];
+      options.record_history = record[k];
       if (!models[i].law.valid()) {
         throw NumericalError(fmt::format("the extended law is not valid at shot line {}", o.line));
       }

@@ -96,4 +96,25 @@ std::string observations_csv(const ObservationSet& set, const std::vector<std::s
   return csv;
 }
 
+std::string shot_history_csv(const ShotHistory& history, const std::vector<std::string>& header) {
+  std::string csv;
+  for (const std::string& line : header) csv += "# " + line + "\n";
+  switch (history.kind) {
+    case HistoryKind::force_vs_depth:
+      csv += "shot,depth_m,force_N,sigma_N\n";
+      break;
+    case HistoryKind::velocity_vs_time:
+      csv += "shot,t_s,velocity_mps,sigma_mps\n";
+      break;
+    case HistoryKind::deceleration_vs_time:
+      csv += "shot,t_s,deceleration_mps2,sigma_mps2\n";
+      break;
+  }
+  for (std::size_t i = 0; i < history.x.size(); ++i) {
+    csv += fmt::format("{},{:.9g},{:.9g},{:.6g}\n", history.shot, history.x[i], history.y[i],
+                       history.sigma[i]);
+  }
+  return csv;
+}
+
 }  // namespace soilpen

@@ -57,4 +57,8 @@ ObservationSet generate_observations(const ForwardSetup& setup, const ShotDesign
 /// '#' comments.
 std::string observations_csv(const ObservationSet& set, const std::vector<std::string>& header);
 
+/// A shot history as CSV in the layout read_shot_history reads (shot and the kind's x, y,
+/// sigma columns), with the header lines as `# ` comments.
+std::string shot_history_csv(const ShotHistory& history, const std::vector<std::string>& header);
+
 }  // namespace soilpen

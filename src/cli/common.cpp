@@ -88,4 +88,18 @@ nlohmann::ordered_json fitted_constant_json(const FittedConstant& c) {
       {"name", c.name}, {"value", c.value}, {"standard_error", number_or_null(c.standard_error)}};
 }
 
+ResistanceLaw law_with_overrides(ResistanceLaw law, double static_Pa, double inertial_B,
+                                 double linear_Pa_s_per_m) {
+  const auto replace = [](const char* option, double value, double& constant) {
+    if (std::isnan(value)) return;
+    if (!(std::isfinite(value) && value >= 0))
+      bad_option(option, "a value >= 0", fmt::format("{}", value));
+    constant = value;
+  };
+  replace("--static-Pa", static_Pa, law.static_Pa);
+  replace("--inertial-B", inertial_B, law.inertial_B);
+  replace("--linear-Pa-s-per-m", linear_Pa_s_per_m, law.linear_Pa_s_per_m);
+  return law;
+}
+
 }  // namespace soilpen::cli

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "soilpen/resistance_law.hpp"
+
 namespace soilpen {
 struct FittedConstant;
 }
@@ -42,6 +44,11 @@ std::string imitator_file_or_default(const std::string& file);
 /// A number for a record: null when not finite (an undefined standard error or CoV, an
 /// infinite bound).
 nlohmann::ordered_json number_or_null(double x);
+
+/// `law` with --static-Pa, --inertial-B, --linear-Pa-s-per-m replacing its constants where
+/// they are not NaN; each must be >= 0 and finite (std::invalid_argument naming the option).
+ResistanceLaw law_with_overrides(ResistanceLaw law, double static_Pa, double inertial_B,
+                                 double linear_Pa_s_per_m);
 
 /// {"name", "value", "standard_error" (null when undefined)} of a fitted constant; callers
 /// append further keys (intervals, bounds) as their record needs.

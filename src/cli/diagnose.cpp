@@ -5,10 +5,15 @@
 #include <fmt/ranges.h>
 
 #include <cmath>
+#include <functional>
+#include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
+#include <utility>
 
 #include "common.hpp"
+#include "plot.hpp"
 #include "soilpen/discrepancy.hpp"
 #include "soilpen/imitator.hpp"
 #include "soilpen/io.hpp"
@@ -46,31 +51,142 @@ json candidate_json(const CandidateResult& c) {
   return j;
 }
 
+/// `--power --design FILE`: per cause, the smallest size the campaign detects.
+void run_power(const DiagnoseArgs& args, const ForwardSetup& setup, const DiagnoseOptions& options,
+               std::ostream& out) {
+  const CampaignDesign design = read_campaign_design(args.design_file);
+  if (args.repeats < 1 || args.repeats > 1000)
+    bad_option("--repeats", "1 to 1000 repeats per size", fmt::format("{}", args.repeats));
+  const bool progress = args.format == Format::text;
+  const std::vector<PowerResult> results = power_analysis(
+      setup, design, options.candidates, args.repeats, options,
+      [&](const std::string& cause, double size, int tried, const std::string& answer) {
+        if (progress) {
+          std::cerr << fmt::format("soilpen diagnose --power: {} at {:g}, repeat {}: {}\n", cause,
+                                   size, tried, answer);
+        }
+      });
+  json causes = json::array();
+  for (const PowerResult& r : results) {
+    json sizes = json::array();
+    for (std::size_t i = 0; i < r.sizes.size(); ++i) {
+      sizes.push_back(json{{"size", r.sizes[i]}, {"named", r.named[i]}, {"tried", r.tried[i]}});
+    }
+    causes.push_back(json{{"cause", r.cause},
+                          {"size_name", r.size_name},
+                          {"smallest_detected", number_or_null(r.smallest_detected)},
+                          {"needed", r.needed},
+                          {"repeats", r.repeats},
+                          {"sizes", std::move(sizes)}});
+  }
+  const json record{{"design", input_json(args.design_file)},
+                    {"shots", design.shots.velocities_mps.size() * design.shots.angles_deg.size() *
+                                  static_cast<std::size_t>(design.shots.replicates)},
+                    {"depth_noise_rel", design.noise.relative},
+                    {"depth_noise_abs_m", design.noise.absolute_m},
+                    {"histories", design.histories.enabled},
+                    {"seed", design.noise.seed},
+                    {"rule",
+                     "a size is detected when the cause is named in 9 of 10 repeats "
+                     "(scaled); sizes run in increasing order up to the first detected"},
+                    {"causes", std::move(causes)}};
+  if (args.format == Format::json) {
+    out << record.dump(2) << "\n";
+    return;
+  }
+  out << fmt::format("soilpen diagnose --power: {} ({} shots, depth noise {} rel + {} m{})\n",
+                     args.design_file, record["shots"].get<std::size_t>(), design.noise.relative,
+                     design.noise.absolute_m, design.histories.enabled ? ", with histories" : "");
+  out << fmt::format("  {:<18} {:<32} {:>16}  sizes tried (named/run)\n", "cause", "size",
+                     "smallest found");
+  for (const PowerResult& r : results) {
+    std::string tried;
+    for (std::size_t i = 0; i < r.sizes.size(); ++i)
+      tried += fmt::format("{}{:g} ({}/{})", i ? ", " : "", r.sizes[i], r.named[i], r.tried[i]);
+    out << fmt::format("  {:<18} {:<32} {:>16}  {}\n", r.cause, r.size_name,
+                       std::isnan(r.smallest_detected) ? std::string("not found")
+                                                       : fmt::format("{:g}", r.smallest_detected),
+                       tried);
+  }
+  out << "  rule: " << record["rule"].get<std::string>() << "\n";
+}
+
 }  // namespace
 
 void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
-  if (args.data_file.empty()) bad_option("--data", "an observations CSV", "none");
+  if (args.power) {
+    if (args.design_file.empty())
+      bad_option("--design", "a campaign design TOML with --power", "none");
+    if (!args.data_file.empty())
+      bad_option("--data", "no data with --power (it generates its own)", args.data_file);
+  } else if (args.data_file.empty()) {
+    bad_option("--data", "an observations CSV", "none");
+  }
   if (args.threads < 1 || args.threads > 256)
     bad_option("--threads", "a thread count in 1..256", fmt::format("{}", args.threads));
+  if (!(args.t_max_s > 0 && std::isfinite(args.t_max_s)))
+    bad_option("--t-max", "a time > 0 in s", fmt::format("{}", args.t_max_s));
   DiagnoseOptions options;
   if (!args.candidates.empty()) options.candidates = args.candidates;
   options.suggest = args.suggest;
   options.seed = args.seed;
   for (const std::string& name : options.candidates) make_candidate(name);  // names checked
+  std::optional<PlotTarget> plot;
+  if (!args.plot_file.empty()) {
+    if (args.power) bad_option("--plot", "a plot of a diagnosis, not of --power", args.plot_file);
+    plot = prepare_plot(args.plot_file);
+  }
 
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
+  // The rigid nose: the depth-dependent extensions act on the nose surface (discrepancy.hpp).
+  ForwardSetup setup{imitator,
+                     law_with_overrides(derive_soil_law(soil).law, args.static_Pa, args.inertial_B,
+                                        args.linear_Pa_s_per_m),
+                     TrajectoryOptions{}, args.threads};
+  setup.trajectory.use_cap = false;
+  setup.trajectory.t_max_s = args.t_max_s;
+  if (args.power) {
+    run_power(args, setup, options, out);
+    return;
+  }
   ObservationSet observations = read_observations(args.data_file);
   std::vector<ShotHistory> histories;
   for (const std::string& file : args.history_files) histories.push_back(read_shot_history(file));
   const DiagnosisData data = link_histories(std::move(observations), std::move(histories));
-  // The rigid nose: the depth-dependent extensions act on the nose surface (discrepancy.hpp).
-  ForwardSetup setup{imitator, derive_soil_law(soil).law, TrajectoryOptions{}, args.threads};
-  setup.trajectory.use_cap = false;
 
   const Diagnosis d = diagnose(setup, data, options);
+  if (plot) {
+    ResidualPage page;
+    page.title = fmt::format("soilpen diagnose: {} - cause {}", args.data_file, d.cause);
+    page.command_line = args.command_line;
+    const CandidateResult* after =
+        d.best >= 0 ? &d.candidates[static_cast<std::size_t>(d.best)] : &d.baseline;
+    page.after_label = d.best >= 0 ? "with " + after->name : "baseline";
+    const auto& rows = data.observations.rows;
+    std::vector<std::pair<std::string, std::function<double(std::size_t)>>> covariates{
+        {"impact velocity (m/s)", [&](std::size_t i) { return rows[i].velocity_mps; }},
+        {"impact angle (deg)", [&](std::size_t i) { return rows[i].angle_deg; }},
+        {"predicted depth, baseline (m)",
+         [&](std::size_t i) { return d.baseline.report.predicted[i]; }}};
+    for (const std::string& name : data.observations.covariate_names) {
+      covariates.emplace_back(name,
+                              [&rows, name](std::size_t i) { return rows[i].covariates.at(name); });
+    }
+    for (const auto& [name, x] : covariates) {
+      ResidualPanel panel;
+      panel.covariate = name;
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        panel.x.push_back(x(i));
+        panel.before.push_back(-d.baseline.report.residuals[i]);
+        panel.after.push_back(-after->report.residuals[i]);
+      }
+      page.panels.push_back(std::move(panel));
+    }
+    write_residual_plot(*plot, page, std::cerr);
+  }
 
   json candidates = json::array();
   for (const CandidateResult& c : d.candidates) candidates.push_back(candidate_json(c));

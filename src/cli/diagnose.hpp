@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,17 @@ struct DiagnoseArgs {
   std::string soil_file;
   std::string imitator_file;
   bool suggest = false;
+  /// Law constants replacing the soil's (NaN: keep the soil's): R and B are the baseline's
+  /// start, C is held.
+  double static_Pa = std::numeric_limits<double>::quiet_NaN();
+  double inertial_B = std::numeric_limits<double>::quiet_NaN();
+  double linear_Pa_s_per_m = std::numeric_limits<double>::quiet_NaN();
+  double t_max_s = 0.020;
+  std::string plot_file;  ///< residuals before/after against each covariate (SVG or PNG)
+  bool power = false;     ///< the power analysis of a planned campaign instead
+  std::string design_file;
+  int repeats = 10;
+  std::string command_line;
   int threads = 2;
   std::uint32_t seed = 20261216;
   Format format = Format::text;

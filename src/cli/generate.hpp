@@ -24,6 +24,17 @@ struct GenerateArgs {
   double noise_absolute_m = 0;
   std::uint64_t seed = 20261216;
   bool use_cap = true;
+  /// A hidden effect (discrepancy.hpp): a candidate cause and its constants, e.g.
+  /// --effect surface_layer --values 0.05,5e5; empty: none.
+  std::string effect;
+  std::vector<double> effect_values;
+  double moisture_max = 0;  ///< > 0: a moisture covariate uniform in [0, max]
+  /// > 0: one history of the first shot of every condition, with this many points, written
+  /// as <history_dir>/<shot>.csv.
+  int history_points = 0;
+  std::string history_quantity = "force_vs_depth";
+  double history_noise_relative = 0.03;
+  std::string history_dir;
   std::string out_file;  ///< empty: stdout
   std::string command_line;
 };

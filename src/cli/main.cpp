@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "fit.hpp"
 #include "diagnose.hpp"
+#include "fit.hpp"
 #include "generate.hpp"
 #include "plot.hpp"
 #include "reliability.hpp"
@@ -397,6 +397,33 @@ int main(int argc, char** argv) {
   generate->add_flag("--no-cap", gen_no_cap, "The rigid nose alone (no cap)");
   generate->add_option("--out", gen_args.out_file, "CSV to write (default: stdout)")
       ->type_name("FILE.csv");
+  generate
+      ->add_option("--effect", gen_args.effect,
+                   "A hidden effect: overburden, rate, oblique_rotation, surface_layer, "
+                   "moisture_cohesion or datum_offset (needs --no-cap)")
+      ->type_name("NAME");
+  generate
+      ->add_option("--values", gen_args.effect_values,
+                   "The effect's constants (k; C_Pa_s_per_m; none; h_m,layer_Pa; "
+                   "c_Pa_per_moisture; d_m)")
+      ->delimiter(',')
+      ->type_name("V[,V...]");
+  generate->add_option("--moisture-max", gen_args.moisture_max,
+                       "Add a moisture covariate uniform in [0, MAX]");
+  generate->add_option("--history-points", gen_args.history_points,
+                       "Also one history of the first shot of each condition, with N points");
+  generate
+      ->add_option("--history-quantity", gen_args.history_quantity,
+                   "force_vs_depth, velocity_vs_time or deceleration_vs_time")
+      ->capture_default_str();
+  generate
+      ->add_option("--history-noise-rel", gen_args.history_noise_relative,
+                   "History noise per point, fraction of its peak")
+      ->capture_default_str();
+  generate
+      ->add_option("--history-dir", gen_args.history_dir,
+                   "Folder for the history CSVs (<shot>.csv)")
+      ->type_name("DIR");
 
   // ---- diagnose --------------------------------------------------------------------------
   soilpen::cli::DiagnoseArgs diag_args;
@@ -406,24 +433,45 @@ int main(int argc, char** argv) {
       "What the model gets wrong in measured data: fit the baseline, test the residuals, fit "
       "each candidate cause, rank them (AICc, BIC, cross-validated RMSE) and name the cause, "
       "`ambiguous` or `none`.");
-  diagnose->add_option("--data", diag_args.data_file, "Observations CSV")->required()->type_name("CSV");
-  diagnose->add_option("--history", diag_args.history_files,
-                       "Shot history CSVs (shot, depth_m/force_N/sigma_N or t_s/velocity_mps/"
-                       "sigma_mps or t_s/deceleration_mps2/sigma_mps2)")
+  diagnose->add_option("--data", diag_args.data_file, "Observations CSV (not with --power)")
+      ->type_name("CSV");
+  diagnose
+      ->add_option("--history", diag_args.history_files,
+                   "Shot history CSVs (shot, depth_m/force_N/sigma_N or t_s/velocity_mps/"
+                   "sigma_mps or t_s/deceleration_mps2/sigma_mps2)")
       ->type_name("CSV ...");
-  diagnose->add_option("--candidates", diag_args.candidates,
-                       "Causes to try (default all: overburden, rate, oblique_rotation, "
-                       "surface_layer, moisture_cohesion, datum_offset)")
+  diagnose
+      ->add_option("--candidates", diag_args.candidates,
+                   "Causes to try (default all: overburden, rate, oblique_rotation, "
+                   "surface_layer, moisture_cohesion, datum_offset)")
       ->delimiter(',')
       ->type_name("NAME[,NAME...]");
   add_soil_option(diagnose, diag_args.soil_file);
   add_imitator_option(diagnose, diag_args.imitator_file);
   diagnose->add_flag("--suggest", diag_args.suggest,
                      "Suggest discriminating shots even when the answer is not ambiguous");
-  diagnose->add_option("--threads", diag_args.threads, "Threads for the solves")->capture_default_str();
+  diagnose->add_option("--threads", diag_args.threads, "Threads for the solves")
+      ->capture_default_str();
   diagnose->add_option("--seed", diag_args.seed, "Seed of the baseline's global stage")
       ->capture_default_str();
   add_format_option(diagnose, diag_format, {"text", "json"});
+  diagnose->add_option("--static-Pa", diag_args.static_Pa, "Start of R replacing the soil's");
+  diagnose->add_option("--inertial-B", diag_args.inertial_B, "Start of B replacing the soil's");
+  diagnose->add_option("--linear-Pa-s-per-m", diag_args.linear_Pa_s_per_m,
+                       "Law constant C (held) replacing the soil's");
+  diagnose->add_option("--t-max", diag_args.t_max_s, "Bound on the physical time in s (> 0)")
+      ->capture_default_str();
+  diagnose
+      ->add_option("--plot", diag_args.plot_file,
+                   "Draw the depth residuals before and after against each covariate")
+      ->type_name("FILE.svg|png");
+  diagnose->add_flag("--power", diag_args.power,
+                     "Power analysis of a planned campaign (--design): per cause the smallest "
+                     "size named in 9 of 10 repeats");
+  diagnose->add_option("--design", diag_args.design_file, "Campaign design TOML for --power")
+      ->type_name("TOML");
+  diagnose->add_option("--repeats", diag_args.repeats, "Repeats per size for --power")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -452,6 +500,7 @@ int main(int argc, char** argv) {
       soilpen::cli::run_fit_cap(fit_cap_args, std::cout);
     } else if (diagnose->parsed()) {
       diag_args.format = soilpen::cli::parse_format(diag_format, "--format");
+      diag_args.command_line = command_line(argc, argv);
       soilpen::cli::run_diagnose(diag_args, std::cout);
     } else if (generate->parsed()) {
       gen_args.use_cap = !gen_no_cap;

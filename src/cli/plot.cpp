@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <stdexcept>
@@ -92,6 +93,23 @@ std::string plot_command(const std::vector<std::string>& items) {
     command += items[i];
   }
   return command + "\n";
+}
+
+/// The encoding, terminal (1200 x 900) and output lines of a script.
+std::string terminal_lines(PlotFormat format, const std::string& output) {
+  std::string s = "set encoding utf8\n";
+  if (format == PlotFormat::svg) {
+    s += "set terminal svg size 1200,900 dynamic enhanced font 'Sans,12' background rgb "
+         "'white'\n";
+  } else {
+    s += "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
+         "  set terminal pngcairo size 1200,900 enhanced font 'Sans,10' background rgb "
+         "'white'\n"
+         "} else {\n"
+         "  set terminal png size 1200,900 enhanced\n"
+         "}\n";
+  }
+  return s + "set output " + gp_string(output) + "\n\n";
 }
 
 struct GnuplotRun {
@@ -261,19 +279,7 @@ std::string gnuplot_script(const PlotPage& page, const std::vector<TrajectoryRes
   const bool cap = !results.empty() && results.front().cap.has_value();
   std::string s = fmt::format("# soilpen {}: {}\n", SOILPEN_VERSION,
                               gp_string(page.command_line.empty() ? "plot" : page.command_line));
-  s += "set encoding utf8\n";
-  if (format == PlotFormat::svg) {
-    s += "set terminal svg size 1200,900 dynamic enhanced font 'Sans,12' background rgb "
-         "'white'\n";
-  } else {
-    s += "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-         "  set terminal pngcairo size 1200,900 enhanced font 'Sans,10' background rgb "
-         "'white'\n"
-         "} else {\n"
-         "  set terminal png size 1200,900 enhanced\n"
-         "}\n";
-  }
-  s += "set output " + gp_string(output) + "\n\n";
+  s += terminal_lines(format, output);
 
   // The data: one block per velocity.
   std::vector<std::string> names;
@@ -378,8 +384,13 @@ std::string gnuplot_script(const PlotPage& page, const std::vector<TrajectoryRes
   return s;
 }
 
-void write_plot(const PlotTarget& target, const PlotPage& page,
-                const std::vector<TrajectoryResult>& results, std::ostream& log) {
+namespace {
+
+/// Runs gnuplot on script_for(temporary output) and renames the output onto the target:
+/// the plot is written whole or not at all.
+void write_gnuplot(const PlotTarget& target,
+                   const std::function<std::string(const std::string&)>& script_for,
+                   std::ostream& log) {
   const fs::path path(target.file);
   const fs::path temporary(path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid())));
   {
@@ -388,7 +399,7 @@ void write_plot(const PlotTarget& target, const PlotPage& page,
     if (!probe) throw InputError(target.file, 0, "", "a writable file");
   }
   RemoveGuard guard(temporary);
-  const std::string script = gnuplot_script(page, results, target.format, temporary.string());
+  const std::string script = script_for(temporary.string());
   const GnuplotRun run = run_gnuplot(target.gnuplot, script);
   const std::string messages = tidy(run.messages, 4000);
   if (!run.ok()) {
@@ -405,6 +416,65 @@ void write_plot(const PlotTarget& target, const PlotPage& page,
   if (ec) throw InputError(target.file, 0, "", "a writable file");
   guard.release();
   if (!messages.empty()) log << "soilpen: gnuplot: " << messages << "\n";
+}
+
+}  // namespace
+
+void write_plot(const PlotTarget& target, const PlotPage& page,
+                const std::vector<TrajectoryResult>& results, std::ostream& log) {
+  write_gnuplot(
+      target,
+      [&](const std::string& output) {
+        return gnuplot_script(page, results, target.format, output);
+      },
+      log);
+}
+
+std::string residual_plot_script(const ResidualPage& page, PlotFormat format,
+                                 const std::string& output) {
+  if (page.panels.empty()) throw std::invalid_argument("residual plot: no covariate");
+  std::string s = fmt::format("# soilpen {}: {}\n", SOILPEN_VERSION,
+                              gp_string(page.command_line.empty() ? "plot" : page.command_line));
+  s += terminal_lines(format, output);
+  for (std::size_t p = 0; p < page.panels.size(); ++p) {
+    const ResidualPanel& panel = page.panels[p];
+    if (panel.x.size() != panel.before.size() || panel.x.size() != panel.after.size())
+      throw std::invalid_argument("residual plot: panel sizes differ");
+    s += fmt::format("$r{} << EOD\n", p);
+    for (std::size_t i = 0; i < panel.x.size(); ++i) {
+      for (const double v : {panel.x[i], panel.before[i], panel.after[i]}) {
+        if (!std::isfinite(v))
+          throw NumericalError(
+              fmt::format("residual plot: a non-finite value for {}", panel.covariate));
+      }
+      s += fmt::format("{:.9g} {:.9g} {:.9g}\n", panel.x[i], panel.before[i], panel.after[i]);
+    }
+    s += "EOD\n";
+  }
+  const std::size_t n = page.panels.size();
+  const std::size_t columns = n <= 1 ? 1 : 2;
+  const std::size_t rows = (n + columns - 1) / columns;
+  s += fmt::format("set multiplot layout {},{} title {}\n", rows, columns, gp_string(page.title));
+  s += "set grid\nset key top right\nset ylabel 'observed - predicted depth (mm)'\n";
+  for (std::size_t p = 0; p < n; ++p) {
+    s += fmt::format("set xlabel {}\n", gp_string(page.panels[p].covariate));
+    s += "set xzeroaxis lt -1\n";
+    s += plot_command({fmt::format("$r{} using 1:($2*1000) with points pt 7 ps 0.6 lc rgb '{}' "
+                                   "title {}",
+                                   p, kColors[1], gp_string(page.before_label)),
+                       fmt::format("$r{} using 1:($3*1000) with points pt 5 ps 0.5 lc rgb '{}' "
+                                   "title {}",
+                                   p, kColors[0], gp_string(page.after_label))});
+  }
+  s += "unset multiplot\n";
+  return s;
+}
+
+void write_residual_plot(const PlotTarget& target, const ResidualPage& page, std::ostream& log) {
+  write_gnuplot(
+      target,
+      [&](const std::string& output) { return residual_plot_script(page, target.format, output); },
+      log);
 }
 
 }  // namespace soilpen::cli

@@ -59,6 +59,26 @@ std::string gnuplot_script(const PlotPage& page, const std::vector<TrajectoryRes
 void write_plot(const PlotTarget& target, const PlotPage& page,
                 const std::vector<TrajectoryResult>& results, std::ostream& log);
 
+/// `soilpen diagnose --plot`: one panel per covariate, the depth residuals (observed -
+/// predicted) of the baseline and of the extended model against it.
+struct ResidualPanel {
+  std::string covariate;
+  std::vector<double> x, before, after;  ///< residuals in m
+};
+struct ResidualPage {
+  std::string title;
+  std::string before_label = "baseline";
+  std::string after_label;
+  std::string command_line;
+  std::vector<ResidualPanel> panels;
+};
+/// The gnuplot script of a residual page (2 columns of panels). Throws NumericalError on a
+/// non-finite value, std::invalid_argument on no panel or ragged panels.
+std::string residual_plot_script(const ResidualPage& page, PlotFormat format,
+                                 const std::string& output);
+/// As write_plot, for a residual page.
+void write_residual_plot(const PlotTarget& target, const ResidualPage& page, std::ostream& log);
+
 /// `soilpen simulate` with `--plot`: as run_simulate(args, out), and, when `plot_file` is
 /// not empty, records the histories and draws them there. Defined in commands.cpp.
 void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string& plot_file);

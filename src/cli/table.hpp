@@ -24,7 +24,7 @@ struct TableArgs {
   std::uint64_t spec_samples = 200;
   std::uint64_t seed = 1;
   int threads = 1;
-  YoungArgs young;              ///< --compare young
+  YoungArgs young;  ///< --compare young
 };
 
 void run_table(const TableArgs& args, std::ostream& out);
