@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -110,6 +112,141 @@ TEST(DiagnoseCli, JsonKeysAndBadData) {
   const auto text = test::run_cli({"diagnose", "--data", (dir / "text.csv").string()});
   EXPECT_EQ(text.status, 2) << test::describe(text);
   EXPECT_NE(text.err.find("moisture"), std::string::npos) << text.err;
+}
+
+TEST(Diagnose, PowerAnalysisFindsTheSmallestDetectedSizeAndStopsEarly) {
+  // A datum offset on 10-80 m/s x 45, 90 deg x 3 shots, 1 % noise, 2 repeats (so 2 of 2
+  // needed), diagnosed with datum_offset and overburden only: the offsets tried run up from
+  // 2 mm; a size below the first detected one is dropped at its first miss, the detected one
+  // is named in both repeats, and none larger is run.
+  const ForwardSetup setup = rigid_setup();
+  CampaignDesign design;
+  design.shots = ShotDesign{{10, 45, 80}, {45, 90}, 3};
+  design.noise = DepthNoise{0.01, 0, 41};
+  DiagnoseOptions options;
+  options.candidates = {"datum_offset", "overburden"};
+  int calls = 0;
+  const std::vector<PowerResult> power =
+      power_analysis(setup, design, {"datum_offset"}, 2, options,
+                     [&](const std::string&, double, int, const std::string&) { ++calls; });
+  ASSERT_EQ(power.size(), 1u);
+  const PowerResult& r = power.front();
+  EXPECT_EQ(r.size_name, "d_m");
+  EXPECT_EQ(r.needed, 2);
+  ASSERT_FALSE(std::isnan(r.smallest_detected));
+  EXPECT_EQ(r.smallest_detected, r.sizes.back());
+  EXPECT_EQ(r.named.back(), 2);
+  int runs = 0;
+  for (std::size_t i = 0; i + 1 < r.sizes.size(); ++i) {
+    EXPECT_LT(r.named[i], 2) << r.sizes[i];
+    EXPECT_EQ(r.tried[i], r.named[i] + 1) << "a miss settles a size at 2 of 2";
+  }
+  for (const int t : r.tried) runs += t;
+  EXPECT_EQ(calls, runs);
+  // The power sizes are those of the candidate: the 50 mm offset is detected at 1 % noise.
+  EXPECT_LE(r.smallest_detected, 0.05);
+}
+
+TEST(Diagnose, CampaignDesignFileErrorsNameTheKey) {
+  const test::TempDir dir;
+  const std::string good =
+      "velocities_mps = [35, 45, 52, 57]\nangles_deg = [45, 60, 80]\nreplicates = 8\n"
+      "depth_noise_rel = 0.03\nmoisture_max = 0.2\nseed = 7\n"
+      "[history]\nquantity = \"velocity_vs_time\"\npoints = 30\nnoise_rel = 0.02\n";
+  test::spit(dir / "d.toml", good);
+  const CampaignDesign d = read_campaign_design(dir / "d.toml");
+  EXPECT_EQ(d.shots.velocities_mps.size(), 4u);
+  EXPECT_EQ(d.shots.replicates, 8);
+  EXPECT_DOUBLE_EQ(d.noise.relative, 0.03);
+  EXPECT_EQ(d.noise.seed, 7u);
+  EXPECT_TRUE(d.histories.enabled);
+  EXPECT_EQ(d.histories.kind, HistoryKind::velocity_vs_time);
+  EXPECT_EQ(d.histories.points, 30);
+  EXPECT_TRUE(d.valid());
+  const auto expect_error = [&](const std::string& text, const std::string& key, int line) {
+    test::spit(dir / "bad.toml", text);
+    try {
+      read_campaign_design(dir / "bad.toml");
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_EQ(e.line(), line) << e.what();
+    }
+  };
+  expect_error(test::replace(good, "[45, 60, 80]", "[45, 95]"), "angles_deg[1]", 2);
+  expect_error(test::replace(good, "replicates = 8", "replicates = 2.5"), "replicates", 3);
+  expect_error(test::replace(good, "seed = 7", "sead = 7"), "sead", 6);
+  expect_error(test::replace(good, "velocity_vs_time", "speed"), "history.quantity", 8);
+  expect_error(test::replace(good, "depth_noise_rel = 0.03\n", ""), "depth_noise_rel", 1);
+}
+
+TEST(DiagnoseCli, GeneratedEffectIsFoundAndPlottedAndPowerRuns) {
+  // generate --effect writes a 30 mm datum offset (and histories); diagnose names it with the
+  // size inside its interval, draws the residual plot; --power runs on a design file.
+  const test::TempDir dir;
+  const auto gen = test::run_cli({"generate",
+                                  "--no-cap",
+                                  "--velocities",
+                                  "10,45,80",
+                                  "--angles",
+                                  "45,90",
+                                  "--replicates",
+                                  "3",
+                                  "--static-Pa",
+                                  "2e5",
+                                  "--inertial-B",
+                                  "0.9",
+                                  "--linear-Pa-s-per-m",
+                                  "0",
+                                  "--effect",
+                                  "datum_offset",
+                                  "--values",
+                                  "0.03",
+                                  "--noise-rel",
+                                  "0.01",
+                                  "--seed",
+                                  "9",
+                                  "--history-points",
+                                  "20",
+                                  "--history-dir",
+                                  (dir / "h").string(),
+                                  "--out",
+                                  (dir / "o.csv").string()});
+  ASSERT_EQ(gen.status, 0) << test::describe(gen);
+  EXPECT_NE(test::slurp(dir / "o.csv").find("hidden effect: datum_offset"), std::string::npos);
+  ASSERT_TRUE(std::filesystem::exists(dir / "h" / "v10_a45_1.csv"));
+  const auto run = test::run_cli({"diagnose", "--data", (dir / "o.csv").string(), "--history",
+                                  (dir / "h" / "v10_a45_1.csv").string(), "--candidates",
+                                  "datum_offset,overburden", "--linear-Pa-s-per-m", "0", "--format",
+                                  "json", "--plot", (dir / "r.svg").string()});
+  ASSERT_EQ(run.status, 0) << test::describe(run);
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["cause"], "datum_offset") << run.out;
+  EXPECT_EQ(j["n_history_points"], 20);
+  EXPECT_LE(j["effect"]["ci_low"].get<double>(), 0.03);
+  EXPECT_GE(j["effect"]["ci_high"].get<double>(), 0.03);
+  const std::string svg = test::slurp(dir / "r.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("with datum_offset"), std::string::npos);
+
+  test::spit(dir / "d.toml",
+             "velocities_mps = [10, 80]\nangles_deg = [45, 90]\nreplicates = 2\n"
+             "depth_noise_rel = 0.01\nseed = 3\n");
+  const auto power = test::run_cli({"diagnose", "--power", "--design", (dir / "d.toml").string(),
+                                    "--candidates", "datum_offset", "--repeats", "1", "--format",
+                                    "json", "--linear-Pa-s-per-m", "0"});
+  ASSERT_EQ(power.status, 0) << test::describe(power);
+  const nlohmann::json p = nlohmann::json::parse(power.out);
+  ASSERT_EQ(p["causes"].size(), 1u);
+  EXPECT_EQ(p["causes"][0]["cause"], "datum_offset");
+  EXPECT_TRUE(p["causes"][0]["smallest_detected"].is_number());
+
+  const auto no_design = test::run_cli({"diagnose", "--power"});
+  EXPECT_EQ(no_design.status, 2) << test::describe(no_design);
+  const auto values_alone =
+      test::run_cli({"generate", "--no-cap", "--values", "0.1", "--out", (dir / "x.csv").string()});
+  EXPECT_EQ(values_alone.status, 2) << test::describe(values_alone);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.csv"));
 }
 
 }  // namespace

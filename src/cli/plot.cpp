@@ -454,16 +454,18 @@ std::string residual_plot_script(const ResidualPage& page, PlotFormat format,
   const std::size_t n = page.panels.size();
   const std::size_t columns = n <= 1 ? 1 : 2;
   const std::size_t rows = (n + columns - 1) / columns;
-  s += fmt::format("set multiplot layout {},{} title {}\n", rows, columns, gp_string(page.title));
+  // noenhanced: names such as datum_offset must not turn into subscripts.
+  s += fmt::format("set multiplot layout {},{} title {} noenhanced\n", rows, columns,
+                   gp_string(page.title));
   s += "set grid\nset key top right\nset ylabel 'observed - predicted depth (mm)'\n";
   for (std::size_t p = 0; p < n; ++p) {
-    s += fmt::format("set xlabel {}\n", gp_string(page.panels[p].covariate));
+    s += fmt::format("set xlabel {} noenhanced\n", gp_string(page.panels[p].covariate));
     s += "set xzeroaxis lt -1\n";
     s += plot_command({fmt::format("$r{} using 1:($2*1000) with points pt 7 ps 0.6 lc rgb '{}' "
-                                   "title {}",
+                                   "title {} noenhanced",
                                    p, kColors[1], gp_string(page.before_label)),
                        fmt::format("$r{} using 1:($3*1000) with points pt 5 ps 0.5 lc rgb '{}' "
-                                   "title {}",
+                                   "title {} noenhanced",
                                    p, kColors[0], gp_string(page.after_label))});
   }
   s += "unset multiplot\n";
