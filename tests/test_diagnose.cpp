@@ -173,6 +173,14 @@ TEST(Diagnose, CampaignDesignFileErrorsNameTheKey) {
       EXPECT_EQ(e.line(), line) << e.what();
     }
   };
+  // The shipped designs read and are valid.
+  int shipped = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(default_data_dir() / "designs")) {
+    if (entry.path().extension() != ".toml") continue;
+    EXPECT_TRUE(read_campaign_design(entry.path()).valid()) << entry.path();
+    ++shipped;
+  }
+  EXPECT_GE(shipped, 3);
   expect_error(test::replace(good, "[45, 60, 80]", "[45, 95]"), "angles_deg[1]", 2);
   expect_error(test::replace(good, "replicates = 8", "replicates = 2.5"), "replicates", 3);
   expect_error(test::replace(good, "seed = 7", "sead = 7"), "sead", 6);
