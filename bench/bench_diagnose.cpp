@@ -1,0 +1,35 @@
+// Benchmark of `diagnose` (Google Benchmark; tools/bench).
+//   BM_Diagnose96  96 generated depths (10, 30, 55, 80 m/s x 30, 60, 90 deg x 8 shots, a
+//                  hidden rate term C = 5e4 Pa s/m, 3 % noise, seed 1001; R = 2e5 Pa, B = 0.9,
+//                  C = 0, the trainer's rigid nose) diagnosed with all six candidates on 2
+//                  threads (issue 8 target <= 10 s). One iteration per repetition, 3
+//                  repetitions: a diagnosis takes seconds.
+#include <benchmark/benchmark.h>
+
+#include "soilpen/discrepancy.hpp"
+#include "soilpen/io.hpp"
+
+namespace {
+
+void BM_Diagnose96(benchmark::State& state) {
+  using namespace soilpen;
+  ResistanceLaw law;
+  law.static_Pa = 2e5;
+  law.inertial_B = 0.9;
+  law.linear_Pa_s_per_m = 0;
+  ForwardSetup setup{read_imitator(default_data_dir() / "imitators" / "trainer.toml"), law,
+                     TrajectoryOptions{}, 2};
+  setup.trajectory.use_cap = false;
+  const DiagnosisData data = generate_with_effect(
+      setup, ShotDesign{{10, 30, 55, 80}, {30, 60, 90}, 8}, {0.03, 0, 1001}, {"rate", {5e4}});
+  std::string cause;
+  for (auto _ : state) {
+    const Diagnosis d = diagnose(setup, data);
+    cause = d.cause;
+    benchmark::DoNotOptimize(d.baseline.chi2);
+  }
+  state.SetLabel("cause " + cause);
+}
+BENCHMARK(BM_Diagnose96)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1)->Repetitions(3);
+
+}  // namespace
