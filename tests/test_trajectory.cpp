@@ -28,6 +28,8 @@
 #include "soilpen/imitator.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/resistance_law.hpp"
+#include "soilpen/soil.hpp"
+#include "soilpen/soil_law.hpp"
 #include "soilpen/trajectory.hpp"
 
 namespace {
@@ -571,6 +573,54 @@ TEST(TrajectoryForceHistory, AtRestLastSampleHoldsStaticForce) {
   ASSERT_FALSE(result.history.empty());
   EXPECT_NEAR(result.history.back().force_N, kArea * R, 1e-9 * kArea * R);
   EXPECT_EQ(result.history.back().velocity_mps, 0.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Convergence study of the default tolerance (TrajectoryOptions::rel_tol = 1e-9): the
+// trainer (data/imitators/trainer.toml) in the derived dry-sand law at 80 deg, 35/45/57 m/s,
+// the rigid nose and with the cap. Against a rel_tol 1e-12 reference, the default run's
+// depth, soil work and cap energy agree within 1e-6 relative, and its energy balance holds
+// within 1e-6 (measured: <= 3e-9 and <= 2e-9). The whole study, rel_tol 1e-6 ... 1e-12, is
+// printed (the steps show what a tolerance costs: 1e-8 would also pass, <= 1e-7; 1e-7 does
+// not, 8.3e-7 in soil work at 35 m/s); only the default is asserted.
+TEST(TrajectoryConvergence, DefaultToleranceAgainstTightReference) {
+  EXPECT_EQ(TrajectoryOptions{}.rel_tol, 1e-9) << "the study below was made for 1e-9";
+  const soilpen::Soil soil =
+      soilpen::read_soil(soilpen::default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const PenetrationModel model(
+      soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml"),
+      soilpen::derive_soil_law(soil).law);
+  double worst = 0;
+  for (const bool cap : {false, true}) {
+    for (const double v : {35.0, 45.0, 57.0}) {
+      TrajectoryOptions tight;
+      tight.use_cap = cap;
+      tight.rel_tol = 1e-12;
+      const TrajectoryResult reference = model.solve(impact(v, 80), tight);
+      for (const double tol : {1e-6, 1e-7, 1e-8, 1e-9, 1e-10}) {
+        TrajectoryOptions o;
+        o.use_cap = cap;
+        o.rel_tol = tol;
+        const TrajectoryResult r = model.solve(impact(v, 80), o);
+        const double d_depth = rel_err(r.depth_m, reference.depth_m);
+        const double d_work = rel_err(r.soil_work_J, reference.soil_work_J);
+        const double d_cap = cap ? rel_err(r.cap->energy_J, reference.cap->energy_J) : 0.0;
+        std::printf(
+            "  %s %2.0f m/s rel_tol %.0e: %3ld steps, depth %.1e, work %.1e, cap %.1e, "
+            "balance %.1e\n",
+            cap ? "cap  " : "rigid", v, tol, r.steps, d_depth, d_work, d_cap,
+            r.energy_balance_rel_error);
+        if (tol != TrajectoryOptions{}.rel_tol) continue;
+        EXPECT_LT(d_depth, 1e-6) << v << " m/s, cap " << cap;
+        EXPECT_LT(d_work, 1e-6) << v << " m/s, cap " << cap;
+        EXPECT_LT(d_cap, 1e-6) << v << " m/s, cap " << cap;
+        EXPECT_LT(r.energy_balance_rel_error, 1e-6) << v << " m/s, cap " << cap;
+        worst = std::max({worst, d_depth, d_work, d_cap});
+      }
+    }
+  }
+  std::printf("  default rel_tol %.0e: worst relative difference %.2e (bound 1e-6)\n",
+              TrajectoryOptions{}.rel_tol, worst);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -7,12 +7,22 @@
 // the force kink where the nose becomes fully embedded. t_max bounds the physical time.
 // From full embedment on (the cap no longer crushing) the force is c0 + c1 v + c2 v^2 and
 // the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail), so
-// CVODE integrates only the entry (and the crush): ~55 steps rigid, ~83 with the cap at
-// 45 m/s, 80 deg; 0.86 M / 1.75 M instructions per solve (callgrind), about 105 / 240 us on
-// the idle 2-core EPYC scaled from the 262 / 683 us measured before (README, Benchmarks).
-// CVODE's Adams method was measured faster than ARKODE's ERK (Verner 8(5,6)) here at equal
-// accuracy: 117 vs 138 steps and 206 vs 405 us per solve at rel_tol 1e-8 (45 m/s, 80 deg,
-// whole run, before the closed-form tail).
+// CVODE integrates only the entry (and the crush). Cost at 45 m/s, 80 deg (callgrind, the
+// default rel_tol 1e-9): rigid 55 steps, 0.90 M instructions per solve; with the cap 86 steps,
+// 1.84 M (at rel_tol 1e-8: 50 / 0.80 M and 69 / 1.55 M). On the 2-core Xeon 2.0 GHz of the
+// benchmarks the IPC is ~1, so that is ~450 / ~900 us per solve (the README's Benchmarks has
+// the tools/bench medians with the load they were measured at; an earlier "105 / 240 us"
+// here assumed a higher IPC and was wrong). The 50 / 100 us targets are not met: ~80 % is
+// inside CVODE at ~13 k instructions per step of per-step machinery for a 3-5 state system
+// (Nordsieck prediction, fixed-point corrector, error test, root check), and the step count
+// is set by CVODE's order and step-size ramp from the tip's first contact rather than by the
+// tolerance (43 steps even at rel_tol 1e-6). CVODE's Adams method against ARKODE's ERK at
+// equal accuracy: whole run before the closed-form tail, 117 vs 138 steps, 206 vs 405 us
+// (rel_tol 1e-8, Verner 8(5,6)); entry only with the cap, 1.55 M vs 2.65 M (Dormand-Prince
+// 5(4)) and 3.66 M (Verner) instructions (CVODE at rel_tol 1e-8). For the rigid nose alone
+// Dormand-Prince 5(4) took 0.61 M at rel_tol 1e-8 (depth within 1.2e-8 of the reference),
+// 24 % below CVODE at 1e-8 and 32 % below 1e-9: measured, not adopted (the cap solve, which bounds
+// the Monte Carlo, would not gain).
 #pragma once
 
 #include <optional>
@@ -37,6 +47,13 @@ struct TrajectoryOptions {
   double stop_velocity_mps = 2.5;  ///< 0 allowed only when the law has static strength
   double t_max_s = 0.020;
   double gravity_mps2 = 9.80665;
+  /// CVODE's relative tolerance, checked by the convergence study of
+  /// TrajectoryConvergence.DefaultToleranceAgainstTightReference (trainer, dry sand, 80 deg,
+  /// 35/45/57 m/s, with and without the cap, rel_tol 1e-6 ... 1e-12): at 1e-9 depth, soil work
+  /// and cap energy are within 3e-9 of the rel_tol 1e-12 answer (required: 1e-6). 1e-8 also
+  /// meets it (<= 1e-7, 8-18 % fewer instructions) but flips the knife-edge model choice of
+  /// Diagnose.ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion, so it stays 1e-9;
+  /// 1e-7 fails it outright (energy balance 8.4e-7 and soil work off by 8e-7 at 35 m/s).
   double rel_tol = 1e-9;
   long max_steps = 100000;  ///< bound on integrator steps per solve (never hang)
   /// Fixed rate of the force history for the CFC filter: 10 kHz is 33 x CFC 300 (J211 asks
