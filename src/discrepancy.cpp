@@ -597,12 +597,32 @@ Diagnosis diagnose(const ForwardSetup& setup, const DiagnosisData& data,
         LeastSquaresOptions local = baseline_options;
         local.optimizer.global = GlobalMethod::none;
         // R and B start at the baseline's optimum, clamped into their bounds (the scaled
-        // optimiser can return a bound plus a rounding error).
+        // optimiser can return a bound plus a rounding error). A baseline pinned at a bound
+        // of R or B is far from any good fit (the data need another model), so the soil's
+        // own R and B are tried as a second start.
+        std::vector<std::vector<double>> rb_starts;
+        bool at_bound = false;
+        std::vector<double> rb(2);
         for (std::size_t j = 0; j < 2; ++j) {
-          constants[j].initial =
-              std::clamp(constants[j].initial, constants[j].lower, constants[j].upper);
+          const FreeConstant& c = constants[j];
+          rb[j] = std::clamp(theta0[j], c.lower, c.upper);
+          const double span = c.upper - c.lower;
+          if (rb[j] - c.lower < 1e-6 * span || c.upper - rb[j] < 1e-6 * span) at_bound = true;
         }
-        const std::vector<std::vector<double>> starts = candidate->starts(data, base);
+        rb_starts.push_back(rb);
+        if (at_bound) {
+          rb_starts.push_back(
+              {std::clamp(base.static_Pa, constants[0].lower, constants[0].upper),
+               std::clamp(base.inertial_B, constants[1].lower, constants[1].upper)});
+        }
+        std::vector<std::vector<double>> starts;  // full vectors (R, B, extension...)
+        for (const std::vector<double>& extra_start : candidate->starts(data, base)) {
+          for (const std::vector<double>& r : rb_starts) {
+            std::vector<double> start = r;
+            start.insert(start.end(), extra_start.begin(), extra_start.end());
+            starts.push_back(std::move(start));
+          }
+        }
         if (starts.size() > 1) {
           // Several starts (a multimodal misfit): a short local run from each, then the
           // full polish from the best of them.
@@ -612,7 +632,7 @@ Diagnosis diagnose(const ForwardSetup& setup, const DiagnosisData& data,
           double best_chi2 = std::numeric_limits<double>::infinity();
           std::vector<double> best_values;
           for (const std::vector<double>& start : starts) {
-            for (std::size_t j = 0; j < start.size(); ++j) constants[2 + j].initial = start[j];
+            for (std::size_t j = 0; j < start.size(); ++j) constants[j].initial = start[j];
             const OptimizationReport r = minimize(
                 constants,
                 [&](const std::vector<double>& theta) {
@@ -629,7 +649,7 @@ Diagnosis diagnose(const ForwardSetup& setup, const DiagnosisData& data,
                 std::clamp(best_values[j], constants[j].lower, constants[j].upper);
         } else if (!starts.empty()) {
           for (std::size_t j = 0; j < starts.front().size(); ++j)
-            constants[2 + j].initial = starts.front()[j];
+            constants[j].initial = starts.front()[j];
         }
         result.report = fit_least_squares(problem_for(engine, candidate.get(), constants), local);
         result.fitted = true;
