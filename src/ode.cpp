@@ -44,6 +44,96 @@ struct OdeSolver::Impl {
 };
 
 namespace {
+
+// Lean replacements for the serial vector's hottest operations. CVODE calls them ~40 times
+// per step (the Nordsieck prediction alone is q(q+1)/2 linear sums at order q), and on the
+// 3-5 components here SUNDIALS' generic versions spend most of their ~200 instructions per
+// call choosing among special cases. Each replacement computes, element by element, the same
+// floating-point operations in the same order as N_VLinearSum_Serial etc. of SUNDIALS 6
+// (whose special cases differ from a*x + b*y only for a == b, computed as a*(x + y), and
+// a == -b, a*(x - y); every other case, including the axpy ones, equals a*x + b*y bit for bit
+// since multiplying by +-1 is exact), so results are bit-identical to the stock vector.
+// (This relies on no floating-point contraction into FMAs here, as for SUNDIALS' own build:
+// the project builds for baseline x86-64, which has none.)
+void lean_linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const realtype *xd = NV_DATA_S(x), *yd = NV_DATA_S(y);
+  realtype* zd = NV_DATA_S(z);
+  if (a == b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
+  } else if (a == -b) {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
+  } else {
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+  }
+}
+
+void lean_scale(realtype c, N_Vector x, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const realtype* xd = NV_DATA_S(x);
+  realtype* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];  // c = +-1: exact copy/negation
+}
+
+realtype lean_wrms_norm(N_Vector x, N_Vector w) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const realtype *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
+  realtype sum = 0;
+  for (sunindextype i = 0; i < n; ++i) {
+    const realtype p = xd[i] * wd[i];
+    sum += p * p;
+  }
+  const realtype mean = sum / static_cast<realtype>(n);
+  return mean <= 0 ? 0 : std::sqrt(mean);
+}
+
+// z = c0 X0 + c1 X1 + ...: SUNDIALS' branches (in place with c0 == 1, in place, out of place)
+// all perform z_j = c0 x0_j, then z_j += c_i x_ij for i = 1, 2, ... in turn (c0 z_j = z_j for
+// c0 = 1); two vectors are a linear sum. Vector by vector, as there, in case z is some X_i.
+int lean_linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
+  if (nvec < 1) return -1;
+  if (nvec == 1) {
+    lean_scale(c[0], X[0], z);
+    return 0;
+  }
+  if (nvec == 2) {
+    lean_linear_sum(c[0], X[0], c[1], X[1], z);
+    return 0;
+  }
+  const sunindextype n = NV_LENGTH_S(z);
+  realtype* zd = NV_DATA_S(z);
+  const realtype* x0 = NV_DATA_S(X[0]);
+  for (sunindextype j = 0; j < n; ++j) zd[j] = c[0] * x0[j];
+  for (int i = 1; i < nvec; ++i) {
+    const realtype* xd = NV_DATA_S(X[i]);
+    for (sunindextype j = 0; j < n; ++j) zd[j] += c[i] * xd[j];
+  }
+  return 0;
+}
+
+// Z_i = a_i x + Y_i (in place when Y == Z); one vector is the linear sum a0 x + 1 Y0, which
+// equals a0 x + Y0 bit for bit (a0 = +-1 included).
+int lean_scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  const sunindextype n = NV_LENGTH_S(x);
+  const realtype* xd = NV_DATA_S(x);
+  for (int i = 0; i < nvec; ++i) {
+    const realtype* yd = NV_DATA_S(Y[i]);
+    realtype* zd = NV_DATA_S(Z[i]);
+    for (sunindextype j = 0; j < n; ++j) zd[j] = a[i] * xd[j] + yd[j];
+  }
+  return 0;
+}
+
+// Installs the lean operations on v (integrators' clones of v copy its operation table).
+void use_lean_operations(N_Vector v) {
+  v->ops->nvlinearsum = lean_linear_sum;
+  v->ops->nvscale = lean_scale;
+  v->ops->nvwrmsnorm = lean_wrms_norm;
+  v->ops->nvlinearcombination = lean_linear_combination;
+  v->ops->nvscaleaddmulti = lean_scale_add_multi;
+}
+
 void check(int flag, const char* what, const std::string& detail) {
   if (flag < 0)
     throw NumericalError(std::string(what) + " failed (flag " + std::to_string(flag) + ")" +
@@ -51,7 +141,7 @@ void check(int flag, const char* what, const std::string& detail) {
 }
 }  // namespace
 
-OdeSolver::OdeSolver(int dimension, int root_count, OdeMethod method)
+OdeSolver::OdeSolver(int dimension, int root_count, OdeMethod method, bool lean_vector_operations)
     : impl_(std::make_unique<Impl>()),
       dimension_(dimension),
       root_count_(root_count),
@@ -62,6 +152,7 @@ OdeSolver::OdeSolver(int dimension, int root_count, OdeMethod method)
   // instead of a chain of N_VLinearSum calls): on these 3-8 component systems the per-call
   // overhead is most of CVODE's cost per step. The integrators clone y, so they inherit it.
   if (impl_->y) N_VEnableFusedOps_Serial(impl_->y, SUNTRUE);
+  if (impl_->y && lean_vector_operations) use_lean_operations(impl_->y);
   impl_->abs_tol = N_VNew_Serial(dimension, impl_->context);
   impl_->work = N_VNew_Serial(dimension, impl_->context);
   if (method_ == OdeMethod::cvode_adams) impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);

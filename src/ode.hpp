@@ -38,7 +38,11 @@ struct OdeStep {
 
 class OdeSolver {
  public:
-  OdeSolver(int dimension, int root_count, OdeMethod method = OdeMethod::cvode_adams);
+  /// lean_vector_operations: the serial vector's hottest operations replaced by lean
+  /// versions with bit-identical results (ode.cpp); false keeps SUNDIALS' own (for the test
+  /// that compares them).
+  OdeSolver(int dimension, int root_count, OdeMethod method = OdeMethod::cvode_adams,
+            bool lean_vector_operations = true);
   ~OdeSolver();
   OdeSolver(const OdeSolver&) = delete;
   OdeSolver& operator=(const OdeSolver&) = delete;
