@@ -235,6 +235,26 @@ NoseGeometry::NoseGeometry(const Imitator& imitator, int rings)
   build_moment_table();
 }
 
+NoseGeometry NoseGeometry::with_friction(double friction_soil) const {
+  if (!(friction_soil >= 0) || !std::isfinite(friction_soil))
+    throw std::invalid_argument("NoseGeometry: friction coefficient must be >= 0 and finite");
+  NoseGeometry copy = *this;
+  if (friction_soil == friction_) return copy;
+  copy.friction_ = friction_soil;
+  copy.build_moment_table();
+  return copy;
+}
+
+bool NoseGeometry::same_shape(const Imitator& imitator) const {
+  // The constructor halves the diameter and may rewrite the CRH of a hemisphere: compare
+  // against what it would have stored.
+  NoseProfile p = imitator.nose;
+  if (p.shape == NoseShape::hemisphere) p.crh = 0.5;
+  return 0.5 * imitator.diameter_m == radius_ && p.shape == profile_.shape &&
+         p.crh == profile_.crh && p.cone_length_m == profile_.cone_length_m &&
+         p.table == profile_.table;
+}
+
 void NoseGeometry::moment_density(double s, bool from_left, double out[3]) const {
   out[0] = out[1] = out[2] = 0;
   if (nose_length_ <= 0) return;

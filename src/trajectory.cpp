@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "depth_strength.hpp"
 #include "ode.hpp"
@@ -50,6 +51,19 @@ PenetrationModel PenetrationModel::with_law(const ResistanceLaw& law) const {
   copy.law_ = law;
   return copy;
 }
+
+PenetrationModel PenetrationModel::with_imitator(const Imitator& imitator,
+                                                 const ResistanceLaw& law) const {
+  if (!nose_.same_shape(imitator))
+    throw std::invalid_argument("PenetrationModel::with_imitator: another nose shape");
+  if (!law.valid()) throw std::invalid_argument("PenetrationModel: invalid resistance law");
+  if (!(imitator.mass_kg > 0)) throw std::invalid_argument("PenetrationModel: mass <= 0");
+  return PenetrationModel(imitator, law, nose_.with_friction(imitator.friction_soil));
+}
+
+PenetrationModel::PenetrationModel(const Imitator& imitator, const ResistanceLaw& law,
+                                   NoseGeometry nose)
+    : imitator_(imitator), law_(law), nose_(std::move(nose)) {}
 
 double PenetrationModel::force(double path_m, double speed_mps) const {
   return nose_.axial_force_fast(law_, path_m, speed_mps);

@@ -415,7 +415,8 @@ CapLimitState::CapLimitState(const UncertaintySpec& spec, const Imitator& imitat
     : spec_(spec),
       imitator_(require_cap(imitator, spec.imitator_file.string())),
       law_(law),
-      options_(options) {
+      options_(options),
+      nominal_model_(imitator_, law_) {
   options_.record_history = false;
   options_.use_cap = true;
   const CapSpec& cap = *imitator_.cap;
@@ -482,7 +483,8 @@ double CapLimitState::margin(const PhysicalInputs& x) const {
   const ImpactConditions impact{x[InputName::impact_velocity_mps], x[InputName::impact_angle_deg]};
   if (!impact.valid())
     throw NumericalError("limit state: sampled impact outside velocity > 0, angle (0, 90]");
-  const PenetrationModel model(imitator, law);
+  // Bit-identical to PenetrationModel(imitator, law), without rebuilding the nose's rings.
+  const PenetrationModel model = nominal_model_.with_imitator(imitator, law);
   const TrajectoryResult result = model.solve(impact, options_);
   return result.cap->margin_J;
 }

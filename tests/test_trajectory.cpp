@@ -788,3 +788,69 @@ TEST(TrajectoryClosedFormTail, DegenerateDoubleRoot) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Model reuse for the Monte Carlo: PenetrationModel::with_imitator keeps the nose's rings and
+// rebuilds only the load-moment table; it must give exactly (bit for bit) the answer of a
+// model built from scratch, for a changed friction, mass, cap and law, with and without the
+// cap, on the trainer (ogive) and a tabulated nose. Tolerance: none (EXPECT_EQ on doubles).
+namespace {
+void expect_identical(const TrajectoryResult& a, const TrajectoryResult& b) {
+  EXPECT_EQ(a.depth_m, b.depth_m);
+  EXPECT_EQ(a.time_s, b.time_s);
+  EXPECT_EQ(a.soil_work_J, b.soil_work_J);
+  EXPECT_EQ(a.final_velocity_mps, b.final_velocity_mps);
+  EXPECT_EQ(a.peak_force_N, b.peak_force_N);
+  EXPECT_EQ(a.peak_force_filtered_N, b.peak_force_filtered_N);
+  EXPECT_EQ(a.steps, b.steps);
+  ASSERT_EQ(a.cap.has_value(), b.cap.has_value());
+  if (a.cap) {
+    EXPECT_EQ(a.cap->energy_J, b.cap->energy_J);
+    EXPECT_EQ(a.cap->crush_m, b.cap->crush_m);
+    EXPECT_EQ(a.cap->margin_J, b.cap->margin_J);
+  }
+}
+}  // namespace
+
+TEST(TrajectoryModelReuse, WithImitatorIsBitIdenticalToANewModel) {
+  const Imitator trainer =
+      soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
+  ASSERT_TRUE(trainer.cap.has_value());
+  Imitator tabulated = trainer_imitator();
+  tabulated.nose.shape = NoseShape::tabulated;
+  tabulated.nose.table = {{0.0, 0.004}, {0.03, 0.02}, {0.07, 0.036}, {0.1, kA}};
+  for (const Imitator& base : {trainer, tabulated}) {
+    const PenetrationModel nominal(base, make_law(2e5, 1.1, 300));
+    for (const double friction : {0.4, 0.3, 0.47}) {
+      Imitator changed = base;
+      changed.friction_soil = friction;
+      changed.mass_kg = base.mass_kg * 1.05;
+      if (changed.cap) changed.cap->yield_stress_Pa *= 0.97;
+      const ResistanceLaw law = make_law(1.7e5, 1.25, 450);
+      const PenetrationModel fresh(changed, law);
+      const PenetrationModel reused = nominal.with_imitator(changed, law);
+      double g_fresh[3], g_reused[3];
+      for (const double z : {0.01, 0.05, 0.2}) {
+        fresh.nose().load_moments(z, g_fresh);
+        reused.nose().load_moments(z, g_reused);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(g_fresh[k], g_reused[k]);
+      }
+      for (const bool use_cap : {false, true}) {
+        TrajectoryOptions options;
+        options.use_cap = use_cap;
+        expect_identical(fresh.solve(impact(45, 80), options),
+                         reused.solve(impact(45, 80), options));
+      }
+    }
+  }
+  Imitator other_nose = trainer;
+  other_nose.nose.crh = 2.0;
+  EXPECT_THROW(
+      (void)PenetrationModel(trainer, make_law(0, 1.2)).with_imitator(other_nose, make_law(0, 1.2)),
+      std::invalid_argument);
+  Imitator negative_friction = trainer;
+  negative_friction.friction_soil = -0.1;
+  EXPECT_THROW((void)PenetrationModel(trainer, make_law(0, 1.2))
+                   .with_imitator(negative_friction, make_law(0, 1.2)),
+               std::invalid_argument);
+}

@@ -45,6 +45,17 @@ class NoseGeometry {
   /// not ending at the body radius within 1e-9 m), friction < 0, or rings < 1.
   explicit NoseGeometry(const Imitator& imitator, int rings = 400);
 
+  /// The same nose with another friction coefficient: the rings are kept (their weights
+  /// do not depend on it) and only the load-moment table is rebuilt, by the same code as the
+  /// constructor, so the result is bit-identical to NoseGeometry(imitator with that
+  /// friction) at a fraction of the cost (the Monte Carlo samples the friction). Throws
+  /// std::invalid_argument for friction < 0 or not finite.
+  NoseGeometry with_friction(double friction_soil) const;
+  double friction() const { return friction_; }
+  /// Whether `imitator` has this nose's profile and diameter (so that only friction may
+  /// differ from the imitator it was built from).
+  bool same_shape(const Imitator& imitator) const;
+
   double radius_m() const { return radius_; }
   double nose_length_m() const { return nose_length_; }
   /// The rings, tip to shoulder. A flat (or blunt tabulated) tip is the first element, a disc

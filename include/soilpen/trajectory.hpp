@@ -130,6 +130,12 @@ class PenetrationModel {
   /// for fits that solve one imitator under many laws. Throws std::invalid_argument for an
   /// invalid law.
   PenetrationModel with_law(const ResistanceLaw& law) const;
+  /// A model of another imitator with the same nose profile and diameter (mass, friction and
+  /// cap may differ) under another law, bit-identical to PenetrationModel(imitator, law): the
+  /// rings are reused and only the load-moment table is rebuilt when the friction differs
+  /// (NoseGeometry::with_friction), for the Monte Carlo, which samples friction and cap.
+  /// Throws std::invalid_argument for another nose shape, an invalid law or mass <= 0.
+  PenetrationModel with_imitator(const Imitator& imitator, const ResistanceLaw& law) const;
   /// Throws std::invalid_argument for invalid conditions/options, NumericalError when the
   /// integrator fails or the step bound is hit.
   TrajectoryResult solve(const ImpactConditions& impact,
@@ -142,6 +148,7 @@ class PenetrationModel {
   double force(double path_m, double speed_mps) const;
 
  private:
+  PenetrationModel(const Imitator& imitator, const ResistanceLaw& law, NoseGeometry nose);
   Imitator imitator_;
   ResistanceLaw law_;
   NoseGeometry nose_;

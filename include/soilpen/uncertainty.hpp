@@ -161,6 +161,8 @@ class CapLimitState {
   Imitator imitator_;
   ResistanceLaw law_;
   TrajectoryOptions options_;
+  // The nominal imitator's model: each sample reuses its nose rings (with_imitator).
+  PenetrationModel nominal_model_;
   PhysicalInputs nominal_{};
   double velocity_offset_ = 0, angle_offset_ = 0, density_offset_ = 0;
 };
