@@ -31,6 +31,31 @@ double outside(double x, double lo, double hi) {
 
 }  // namespace
 
+double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double V) {
+  if (!(V > 0)) throw std::invalid_argument("massless_face_ceiling_speed_mps: V must be > 0");
+  const double b_rho = law.inertial_B * law.density_kg_m3, c = law.linear_Pa_s_per_m;
+  // sigma_n on the face at speed u -> 0+ keeps R (normal_stress drops it at u = 0 exactly).
+  const auto f = [&](double u) { return (law.static_Pa + (c + b_rho * u) * u) * (1 - u / V); };
+  double u = 0;
+  if (b_rho > 0) {
+    const double half_b = b_rho * V - c;  // 3 a u^2 - 2 half_b u - (c V - R) = 0
+    const double disc = half_b * half_b + 3 * b_rho * (c * V - law.static_Pa);
+    if (disc >= 0) u = (half_b + std::sqrt(disc)) / (3 * b_rho);
+  } else if (c > 0) {
+    u = 0.5 * (V - law.static_Pa / c);  // f linear-times-linear: the vertex
+  }
+  u = std::clamp(u, 0.0, V);
+  return f(u) >= f(0) ? u : 0.0;  // the interior maximum, or the end u = 0+ (f(V) = 0)
+}
+
+double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& law, double V,
+                                      double body_travel_m) {
+  const double u = massless_face_ceiling_speed_mps(law, V);
+  const double sigma =
+      law.static_Pa + (law.linear_Pa_s_per_m + law.inertial_B * law.density_kg_m3 * u) * u;
+  return face_area_m2 * body_travel_m * sigma * (1 - u / V);
+}
+
 StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
                                   const StudyCheckOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("study checks need an imitator with a cap");

@@ -1,20 +1,41 @@
 // The study's results S1-S6 (DESIGN.md section 2) as regression tests with the default soil
 // and imitator, whose [cap] holds the calibration of fits/cap_trainer.json (`soilpen fit
-// cap`). S3, S4 and S5 are met. S1, S2 and S6 are NOT met by the calibration: the tests for
-// them are disabled rather than loosened, and say why (see also the cap issue's note):
-//  - S1 vs S2: with the soft derived law (sigma_n ~ 6 MPa at 45 m/s on the face) a cap can
-//    take 0.5 % of the impact energy only with a face of nearly the calibre and loads of
-//    ~10 kN, and then the face keeps moving at a good fraction of the body's speed while it
-//    crushes, so the crush ends after 2.2-3.7 mm of penetration, not 2.0-2.5 mm; the
-//    optimum (fits/cap_trainer.json) sits at 0.34 % energy and 2.2-3.7 mm.
-//  - S6: under the energy criterion a weaker cap absorbs less energy per mm of crush; deeper
-//    cuts gain stroke only where a zone would stay intact, which S4 (same crush at every
-//    velocity) leaves little room for. The margin at 35 m/s falls instead of rising.
+// cap`; `soilpen fit cap --check` prints S1-S6 for any imitator). S3, S4 and S5 are met.
+// S1, S2 and S6 are NOT met by the default: their tests are disabled rather than loosened.
+// Measured with `soilpen fit cap --check` (default soil, 80 deg), and why:
+//  - S1 vs S2 cannot both be met. While the cap crushes, the massless face transmits
+//    A_f sigma_n(u) at the face speed u = v - v_c, so per unit body travel the cap absorbs
+//    dE/dL = A_f sigma_n(u)(1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V): a ceiling whatever
+//    the zones, loads and rate law (cap_calibration.hpp; tested below). With S1's 2.5 mm
+//    (vertical, 2.54 mm of travel at 80 deg) and the face at its bound 0.98 x calibre
+//    (80.36 mm) the ceiling at 45 m/s is 16.4 J = 0.505 % of the impact energy, reached only
+//    by a single zone crushing with the face at exactly u* = 25.5 m/s that ends exactly at
+//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default (fitted to all six) sits
+//    at 0.34 % with the crush ending after 2.2-3.7 mm (S1 value 3.71 mm at 45 m/s); the
+//    hand-designed cap of data/imitators/trainer_cap_s1.toml meets S1 (2.07-2.43 mm), S3,
+//    S4, S5 at 0.20 % (test AnS1CapMeetsS1S3S4S5ButNotS2). Meeting S2 takes a slower crush
+//    and so gives up S1. The soft derived law is the cause: a flat face on it sees only
+//    sigma_n(45 m/s) = 6.4 MPa.
+//  - S6 (deeper cuts raise the margin at 35 m/s) fails for every cap tried: default -0.17 J,
+//    trainer_cap_s1 -2.67 J, a thick-walled design at the limit (k 1.035, t = 1.63, 1.63,
+//    3.46 mm) -1.63 J. The cuts thin every zone's ligament (t - d), so under the energy
+//    criterion the weakened cap absorbs less per mm in every zone it crushed anyway (most in
+//    the thin fast zones S1 needs); it gains only if a zone intact at 35 m/s becomes
+//    crushable, and a zone near its limit then crawls: an overstress of 10 % needs
+//    (v_c/(2 D_i D))^(1/4) = 0.1 in the Cowper-Symonds law, v_c ~ 0.09 m/s, so it folds
+//    0.004 of 0.077 mm before the body slows. Meeting S6 needs a model change the study does
+//    not support (cuts in one zone only, a rate law without the infinite slope at zero rate,
+//    or a stud-velocity criterion); not done.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
 
 #include "soilpen/cap_calibration.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/soil_law.hpp"
+#include "soilpen/trajectory.hpp"
 
 namespace {
 
@@ -74,6 +95,97 @@ TEST(CapStudy, S5_OnTheLimitAt35PositiveAbove) {
 // S6: a weakened cap (deeper cuts) raises the margin at 35 m/s.
 TEST(CapStudy, DISABLED_S6_DeeperCutsRaiseTheMarginAt35) {
   EXPECT_GT(default_checks().weakened_margin_35_J, default_checks().margin_J[0]);
+}
+
+// The closed-form maximiser u* of f(u) = sigma_n(u) (1 - u/V) (cap_calibration.hpp) against a
+// dense grid on [0+, V], for laws with and without static, linear and inertial terms
+// (including one whose maximum is at the end u = 0+). Tolerance: f(u*) within 1e-12 of the
+// grid's best (which cannot exceed the true maximum), u* within two grid steps.
+TEST(CapStudy, MasslessFaceCeilingSpeedIsTheMaximiser) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  std::vector<ResistanceLaw> laws{derive_soil_law(soil).law};
+  const auto make = [](double R, double B, double C) {
+    ResistanceLaw law;
+    law.static_Pa = R;
+    law.inertial_B = B;
+    law.linear_Pa_s_per_m = C;
+    law.density_kg_m3 = 1700;
+    return law;
+  };
+  laws.push_back(make(2e5, 0.9, 0));
+  laws.push_back(make(1e5, 0, 8e4));
+  laws.push_back(make(5e6, 0.8, 0));  // R dominates: the maximum is at u = 0+
+  for (const ResistanceLaw& law : laws) {
+    for (double V : {20.0, 35.0, 45.0, 57.0}) {
+      const auto f = [&](double u) {
+        return (law.static_Pa +
+                (law.linear_Pa_s_per_m + law.inertial_B * law.density_kg_m3 * u) * u) *
+               (1 - u / V);
+      };
+      const int n = 200000;
+      double best = f(0), best_u = 0;
+      for (int i = 1; i <= n; ++i) {
+        const double u = V * i / n;
+        if (f(u) > best) best = f(u), best_u = u;
+      }
+      const double u_star = massless_face_ceiling_speed_mps(law, V);
+      EXPECT_GE(f(u_star), best * (1 - 1e-12)) << V;
+      EXPECT_NEAR(u_star, best_u, 2 * V / n) << V;
+      EXPECT_NEAR(massless_face_energy_ceiling_J(2.0, law, V, 3e-3), 2.0 * 3e-3 * f(u_star),
+                  1e-12 * f(u_star));
+    }
+  }
+}
+
+// The ceiling is a theorem of the massless-face balance: the model's cap energy never
+// exceeds A_f L max_u sigma_n(u)(1 - u/V), L the body travel at which the crush ended, for
+// the calibrated cap, the assumed one and the S1 design, at slow to fast impacts and two
+// angles. Tolerance 1e-7 relative (the trajectory runs at rel_tol 1e-9). It is why S1 and S2
+// cannot both be met: see the header comment.
+TEST(CapStudy, CapEnergyNeverExceedsTheMasslessFaceCeiling) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const ResistanceLaw law = derive_soil_law(soil).law;
+  int crushed = 0;
+  for (const char* file : {"trainer.toml", "trainer_assumed_cap.toml", "trainer_cap_s1.toml"}) {
+    const Imitator imitator = read_imitator(default_data_dir() / "imitators" / file);
+    const double d = imitator.cap->face_diameter_m;
+    const double area = 0.25 * std::numbers::pi * d * d;
+    const PenetrationModel model(imitator, law);
+    for (double angle : {80.0, 45.0}) {
+      const double sin_angle = std::sin(angle * std::numbers::pi / 180);
+      for (double v : {20.0, 35.0, 45.0, 52.0, 57.0, 80.0}) {
+        const CapResult cap = *model.solve({v, angle}).cap;
+        if (cap.crush_m == 0) {
+          EXPECT_EQ(cap.energy_J, 0.0) << file << " " << v;
+          continue;
+        }
+        ++crushed;
+        const double travel = cap.crush_complete_at_depth_m / sin_angle;
+        const double ceiling = massless_face_energy_ceiling_J(area, law, v, travel);
+        EXPECT_LE(cap.energy_J, ceiling * (1 + 1e-7)) << file << " " << v << " " << angle;
+        EXPECT_GT(cap.energy_J, 0.0) << file << " " << v;
+      }
+    }
+  }
+  EXPECT_GE(crushed, 20);  // the check ran on crushing caps, not on intact ones
+}
+
+// S1 can be met with the assumed geometry, at the cost of S2: the hand-designed cap of
+// data/imitators/trainer_cap_s1.toml (thin fast zones 1-2, a thick short zone 3 intact at
+// 35 m/s) meets S1, S3, S4 and S5, and takes only 0.20 % of the impact energy at 45 m/s.
+TEST(CapStudy, AnS1CapMeetsS1S3S4S5ButNotS2) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer_cap_s1.toml");
+  const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law);
+  for (const StudyCheck& k : c.checks) {
+    const bool expect_met = k.id == "S1" || k.id == "S3" || k.id == "S4" || k.id == "S5";
+    EXPECT_EQ(k.met(), expect_met) << k.id << " " << k.value;
+  }
+  for (double d : c.complete_depth_m) {
+    EXPECT_GE(d, 2.0e-3);
+    EXPECT_LE(d, 2.5e-3);
+  }
+  EXPECT_LT(c.energy_fraction_45, 0.005);
 }
 
 }  // namespace

@@ -277,3 +277,43 @@ TEST(FitCapCli, FitWithoutTargetIsBadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+// `fit cap --check`: the study checks of the imitator's [cap] as given, nothing written. The
+// default cap meets S3-S5 (tests/test_cap_study.cpp); every run's cap energy is below its
+// massless-face ceiling; --out is refused with --check.
+TEST(FitCapCli, CheckEvaluatesTheGivenCapWithoutWriting) {
+  const CliRun run = run_cli({"fit", "cap", "--check", "--format", "json"});
+  ASSERT_EQ(run.status, 0) << describe(run);
+  const json j = parse(run.out, "fit cap --check");
+  EXPECT_EQ(j["kind"], "cap_study_checks");
+  ASSERT_EQ(j["study_checks"].size(), 6u);
+  for (const json& c : j["study_checks"]) {
+    const std::string id = c["id"];
+    if (id == "S3" || id == "S4" || id == "S5") {
+      EXPECT_TRUE(c["met"].get<bool>()) << id;
+    }
+  }
+  ASSERT_EQ(j["runs"].size(), 4u);
+  for (const json& r : j["runs"]) {
+    EXPECT_LE(r["energy_J"].get<double>(), r["ceiling_at_complete_J"].get<double>());
+    EXPECT_GT(r["ceiling_face_speed_mps"].get<double>(), 0.0);
+    EXPECT_LT(r["ceiling_face_speed_mps"].get<double>(), r["velocity_mps"].get<double>());
+  }
+  const CliRun text =
+      run_cli({"fit", "cap", "--check", "--imitator",
+               (soilpen::default_data_dir() / "imitators" / "trainer_cap_s1.toml").string()});
+  ASSERT_EQ(text.status, 0) << describe(text);
+  EXPECT_NE(text.out.find("4 of 6 met"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("massless-face ceiling"), std::string::npos) << text.out;
+
+  const TempDir dir;
+  const fs::path out = dir.path() / "never.json";
+  const CliRun bad = run_cli({"fit", "cap", "--check", "--out", out.string()});
+  EXPECT_EQ(bad.status, 2) << describe(bad);
+  EXPECT_NE(bad.err.find("--out"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace

@@ -41,6 +41,21 @@ struct StudyCheckOptions {
   double weakened_extra_cut_m = 0.2e-3;  ///< S6: cuts this much deeper
 };
 
+/// The most crush work a cap with a massless face (cap.hpp) can absorb while the body
+/// travels `body_travel_m` after first contact at impact speed V, on the soil law `law`:
+///     E <= A_f L max_{0 <= u <= V} sigma_n(u) (1 - u/V).
+/// Why: while the cap crushes, the face balance gives the transmitted force A_f sigma_n(u) at
+/// the face speed u = v - v_c >= 0, so the crush work per unit body travel is
+/// dE/dL = A_f sigma_n(u) v_c / v = A_f sigma_n(u) (1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V)
+/// for v <= V (the body slows while the cap is loaded, its right side grows with v); without
+/// crushing dE/dL = 0. Whatever the zones, collapse loads and rate law. With sigma_n = R + C u
+/// + B rho u^2 the maximiser is the root of 3 B rho u^2 - 2 (B rho V - C) u - (C V - R) = 0 in
+/// [0, V] (massless_face_ceiling_speed). It is why S1 and S2 are incompatible with the default
+/// soil: see tests/test_cap_study.cpp.
+double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double impact_velocity_mps);
+double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& law,
+                                      double impact_velocity_mps, double body_travel_m);
+
 /// Runs the forward model at the study's four velocities and evaluates S1-S6.
 StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
                                   const StudyCheckOptions& options = {});

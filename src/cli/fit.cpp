@@ -123,6 +123,104 @@ void validate(const FitCapArgs& args) {
   }
 }
 
+/// The S1-S6 table and the runs at the study's velocities.
+void print_checks(std::ostream& out, const StudyChecks& checks, double angle_deg) {
+  out << fmt::format("\nstudy checks\n  {:<3}  {:<7}  {:>10}  {:>10}  {}\n", "id", "", "value",
+                     "violation", "target");
+  for (const StudyCheck& c : checks.checks) {
+    out << fmt::format("  {:<3}  {:<7}  {:>10.4g}  {:>10.3g}  {}\n", c.id,
+                       c.met() ? "met" : "NOT MET", c.value, c.violation, c.description);
+  }
+  const auto met = static_cast<std::size_t>(std::count_if(
+      checks.checks.begin(), checks.checks.end(), [](const StudyCheck& c) { return c.met(); }));
+  out << fmt::format("  {} of {} met{}\n", met, checks.checks.size(),
+                     checks.all_met() ? "" : " (see the violations above)");
+
+  const StudyChecks& k = checks;
+  out << fmt::format("\nruns at {} deg\n  {:>6}  {:>9}  {:>15}  {:>12}  {:>9}  {:>8}\n", angle_deg,
+                     "v m/s", "crush mm", "complete at mm", "cap energy J", "margin J", "depth m");
+  for (std::size_t i = 0; i < k.velocities.size(); ++i) {
+    out << fmt::format("  {:>6.4g}  {:>9.4g}  {:>15.4g}  {:>12.4g}  {:>9.4g}  {:>8.4g}\n",
+                       k.velocities[i], k.crush_m[i] * 1e3, k.complete_depth_m[i] * 1e3,
+                       k.energy_J[i], k.margin_J[i], k.depth_m[i]);
+  }
+}
+
+/// `fit cap --check`: S1-S6 for the cap as given, and the massless-face ceiling of the cap
+/// energy (cap_calibration.hpp) at each velocity, for the body travel at which the crush
+/// ended and for S1's upper bound (2.5 mm vertical).
+void print_check_only(std::ostream& out, const FitCapArgs& args, const std::string& soil_file,
+                      const std::string& imitator_file, const Imitator& imitator,
+                      const ResistanceLaw& law) {
+  const StudyCheckOptions& options = args.options.checks;
+  const StudyChecks checks = evaluate_study_checks(imitator, law, options);
+  const double sin_angle = std::sin(options.angle_deg * 3.14159265358979323846 / 180);
+  const double face = imitator.cap->face_diameter_m;
+  const double area = 0.25 * 3.14159265358979323846 * face * face;
+  json rows = json::array();
+  for (std::size_t i = 0; i < checks.velocities.size(); ++i) {
+    const double v = checks.velocities[i];
+    const double impact = 0.5 * imitator.mass_kg * v * v;
+    const double at_end =
+        massless_face_energy_ceiling_J(area, law, v, checks.complete_depth_m[i] / sin_angle);
+    const double at_s1 = massless_face_energy_ceiling_J(area, law, v, 2.5e-3 / sin_angle);
+    rows.push_back(json{{"velocity_mps", v},
+                        {"crush_m", checks.crush_m[i]},
+                        {"complete_depth_m", checks.complete_depth_m[i]},
+                        {"energy_J", checks.energy_J[i]},
+                        {"energy_fraction", checks.energy_J[i] / impact},
+                        {"ceiling_at_complete_J", at_end},
+                        {"ceiling_at_s1_upper_J", at_s1},
+                        {"ceiling_at_s1_upper_fraction", at_s1 / impact},
+                        {"ceiling_face_speed_mps", massless_face_ceiling_speed_mps(law, v)},
+                        {"margin_J", checks.margin_J[i]},
+                        {"depth_m", checks.depth_m[i]}});
+  }
+  if (args.format == Format::json) {
+    json list = json::array();
+    for (const StudyCheck& c : checks.checks) {
+      list.push_back(json{{"id", c.id},
+                          {"description", c.description},
+                          {"value", c.value},
+                          {"violation", c.violation},
+                          {"met", c.met()}});
+    }
+    json result{{"kind", "cap_study_checks"},
+                {"soil", soil_file},
+                {"imitator", imitator_file},
+                {"angle_deg", options.angle_deg},
+                {"weakened_extra_cut_mm", options.weakened_extra_cut_m * 1e3},
+                {"weakened_margin_35_J", checks.weakened_margin_35_J},
+                {"study_checks", std::move(list)},
+                {"runs", std::move(rows)},
+                {"all_met", checks.all_met()}};
+    require_finite(result, "");
+    out << result.dump(2) << "\n";
+    return;
+  }
+  out << fmt::format("soilpen fit cap --check: the study's results S1-S6 for the cap of {}\n",
+                     imitator_file);
+  out << fmt::format("  soil {}: R = {:.6g} Pa, B = {:.6g}, C = {:.6g} Pa s/m\n", soil_file,
+                     law.static_Pa, law.inertial_B, law.linear_Pa_s_per_m);
+  print_checks(out, checks, options.angle_deg);
+  out << fmt::format(
+      "\nmassless-face ceiling of the cap energy, A_f L max_u sigma_n(u)(1 - u/V) (face {:.4g} "
+      "mm)\n  {:>6}  {:>12}  {:>10}  {:>16}  {:>16}  {:>10}  {:>9}\n",
+      face * 1e3, "v m/s", "cap energy J", "share %", "ceiling at end J", "ceiling 2.5mm J",
+      "ceiling %", "u* m/s");
+  for (const json& r : rows) {
+    out << fmt::format(
+        "  {:>6.4g}  {:>12.4g}  {:>10.4g}  {:>16.4g}  {:>16.4g}  {:>10.4g}  {:>9.4g}\n",
+        r["velocity_mps"].get<double>(), r["energy_J"].get<double>(),
+        100 * r["energy_fraction"].get<double>(), r["ceiling_at_complete_J"].get<double>(),
+        r["ceiling_at_s1_upper_J"].get<double>(),
+        100 * r["ceiling_at_s1_upper_fraction"].get<double>(),
+        r["ceiling_face_speed_mps"].get<double>());
+  }
+  out << fmt::format("  weakened cap (cuts {:.3g} mm deeper): margin at 35 m/s {:.4g} J\n",
+                     options.weakened_extra_cut_m * 1e3, checks.weakened_margin_35_J);
+}
+
 void print_text(std::ostream& out, const json& record, const Soil& soil, const Imitator& imitator,
                 const CapCalibration& cal, const std::string& out_file) {
   const json& inputs = record["inputs"];
@@ -158,27 +256,7 @@ void print_text(std::ostream& out, const json& record, const Soil& soil, const I
       "energy threshold  {:.6g} J (the cap energy at 35 m/s: S5's \"on the limit\")\n",
       cal.cap.energy_threshold_J);
 
-  out << fmt::format("\nstudy checks\n  {:<3}  {:<7}  {:>10}  {:>10}  {}\n", "id", "", "value",
-                     "violation", "target");
-  for (const StudyCheck& c : cal.checks.checks) {
-    out << fmt::format("  {:<3}  {:<7}  {:>10.4g}  {:>10.3g}  {}\n", c.id,
-                       c.met() ? "met" : "NOT MET", c.value, c.violation, c.description);
-  }
-  const auto met =
-      static_cast<std::size_t>(std::count_if(cal.checks.checks.begin(), cal.checks.checks.end(),
-                                             [](const StudyCheck& c) { return c.met(); }));
-  out << fmt::format("  {} of {} met{}\n", met, cal.checks.checks.size(),
-                     cal.checks.all_met() ? "" : " (see the violations above)");
-
-  const StudyChecks& k = cal.checks;
-  out << fmt::format("\nruns at {} deg\n  {:>6}  {:>9}  {:>15}  {:>12}  {:>9}  {:>8}\n",
-                     record["study_conditions"]["angle_deg"].get<double>(), "v m/s", "crush mm",
-                     "complete at mm", "cap energy J", "margin J", "depth m");
-  for (std::size_t i = 0; i < k.velocities.size(); ++i) {
-    out << fmt::format("  {:>6.4g}  {:>9.4g}  {:>15.4g}  {:>12.4g}  {:>9.4g}  {:>8.4g}\n",
-                       k.velocities[i], k.crush_m[i] * 1e3, k.complete_depth_m[i] * 1e3,
-                       k.energy_J[i], k.margin_J[i], k.depth_m[i]);
-  }
+  print_checks(out, cal.checks, record["study_conditions"]["angle_deg"].get<double>());
 
   out << "\n[cap] table to paste into the imitator TOML (replacing its [cap] table):\n\n";
   out << cap_toml(record["cap"], out_file, record["created_utc"].get<std::string>());
@@ -196,13 +274,19 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const std::string imitator_file = imitator_file_or_default(args.imitator_file);
   const std::string out_file = args.out_file.empty() ? default_cap_fit_file() : args.out_file;
-  check_output_file("--out", out_file);
+  if (args.check_only && !args.out_file.empty())
+    bad_option("--out", "no --out with --check (nothing is written)", args.out_file);
+  if (!args.check_only) check_output_file("--out", out_file);
 
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
   if (!imitator.cap) {
     throw InputError(imitator_file, 0, "cap",
                      "a [cap] table (fit cap calibrates the imitator's detonator cap)");
+  }
+  if (args.check_only) {
+    print_check_only(out, args, soil_file, imitator_file, imitator, derive_soil_law(soil).law);
+    return;
   }
   json inputs{{"soil", input_json(soil_file)}, {"imitator", input_json(imitator_file)}};
   if (soil.hydrostat) inputs["hydrostat"] = input_json(soil.hydrostat->source);

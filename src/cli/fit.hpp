@@ -24,6 +24,9 @@ struct FitCapArgs {
   CapCalibrationOptions options;
   Format format = Format::text;
   std::string command_line;  ///< recorded in the record's "command"
+  /// --check: no fit and no record; evaluate S1-S6 for the imitator's [cap] as given and
+  /// print them with the massless-face energy ceiling (cap_calibration.hpp) per velocity.
+  bool check_only = false;
 };
 
 /// The project's fits/ folder's cap record: SOILPEN_SOURCE_DIR/fits/cap_trainer.json.
@@ -32,7 +35,7 @@ std::string default_cap_fit_file();
 /// `soilpen fit cap`: calibrates the cap, writes the record atomically to the output file,
 /// and prints a summary (text: tables and a ready-to-paste [cap] TOML block; json: the
 /// record) to `out`. Bad input throws InputError / std::invalid_argument, a solver failure
-/// NumericalError.
+/// NumericalError. With check_only nothing is fitted or written.
 void run_fit_cap(const FitCapArgs& args, std::ostream& out);
 
 enum class FitTarget { hydrostat, penetration, force };

@@ -284,6 +284,9 @@ int main(int argc, char** argv) {
                    "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
       ->capture_default_str()
       ->type_name("N");
+  fit_cap->add_flag("--check", fit_cap_args.check_only,
+                    "No fit, nothing written: evaluate S1-S6 for the imitator's [cap] as given, "
+                    "with the massless-face ceiling of the cap energy per velocity");
   add_format_option(fit_cap, fit_cap_format, {"text", "json"});
 
   // fit hydrostat | penetration | force: the data fits, sharing their options.
