@@ -122,6 +122,30 @@ StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw&
 
 namespace {
 
+// CapCalibrationOptions::interior_margins: how far a cap falls short of aiming inside S2,
+// S4, S5 and S6 (a meets-by-round-off cap would flip a regression test when the numerics
+// change), each shortfall normalised like the checks' violations.
+double interior_shortfall(const StudyChecks& c) {
+  const double threshold = c.energy_J[0] - c.margin_J[0];
+  const auto [lo, hi] = std::minmax_element(c.crush_m.begin(), c.crush_m.end());
+  const double spread = *hi > 0 ? (*hi - *lo) / *hi : 1.0;
+  double sum =
+      std::max(0.0, 0.0055 - c.energy_fraction_45) / 0.005 + std::max(0.0, spread - 0.18) / 0.2;
+  if (threshold > 0) {
+    for (std::size_t i = 1; i < 4; ++i)
+      sum += std::max(0.0, 0.25 - c.margin_J[i] / threshold) / 0.2;
+    sum += std::max(0.0, 0.05 - (c.weakened_margin_35_J - c.margin_J[0]) / threshold) / 0.05;
+  }
+  return sum;
+}
+
+double weighted_violation(const StudyChecks& checks, const CapCalibrationOptions& options) {
+  double sum = options.interior_margins ? interior_shortfall(checks) : 0.0;
+  for (const StudyCheck& c : checks.checks)
+    sum += (c.id == "S1" ? options.s1_weight : 1.0) * c.violation;
+  return sum;
+}
+
 struct CalibrationProblem {
   const Imitator* base;
   const ResistanceLaw* law;
@@ -194,14 +218,14 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
       constants,
       [&](const std::vector<double>& values) {
         const Imitator candidate = problem.imitator_for(values);
-        return evaluate_study_checks(candidate, law, options.checks).total_violation();
+        return weighted_violation(evaluate_study_checks(candidate, law, options.checks), options);
       },
       optimizer);
   x = report.values;
   const Imitator best = problem.imitator_for(x);
   out.cap = *best.cap;
   out.checks = evaluate_study_checks(best, law, options.checks);
-  out.objective = out.checks.total_violation();
+  out.objective = weighted_violation(out.checks, options);
   out.evaluations = report.evaluations;
   out.nlopt_result = report.local_result.empty() ? report.global_result : report.local_result;
   out.free_values = x;

@@ -10,25 +10,33 @@
 //    (vertical, 2.54 mm of travel at 80 deg) and the face at its bound 0.98 x calibre
 //    (80.36 mm) the ceiling at 45 m/s is 16.4 J = 0.505 % of the impact energy, reached only
 //    by a single zone crushing with the face at exactly u* = 25.5 m/s that ends exactly at
-//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default (fitted to all six) sits
-//    at 0.34 % with the crush ending after 2.2-3.7 mm (S1 value 3.71 mm at 45 m/s); the
-//    hand-designed cap of data/imitators/trainer_cap_s1.toml meets S1 (2.07-2.43 mm), S3,
-//    S4, S5 at 0.20 % (test AnS1CapMeetsS1S3S4S5ButNotS2). Meeting S2 takes a slower crush
-//    and so gives up S1. The soft derived law is the cause: a flat face on it sees only
-//    sigma_n(45 m/s) = 6.4 MPa.
-//  - S6 (deeper cuts raise the margin at 35 m/s) fails for every cap tried: default -0.17 J,
-//    trainer_cap_s1 -2.67 J, a thick-walled design at the limit (k 1.035, t = 1.63, 1.63,
-//    3.46 mm) -1.63 J. The cuts thin every zone's ligament (t - d), so under the energy
-//    criterion the weakened cap absorbs less per mm in every zone it crushed anyway (most in
+//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default (fitted to all six alike)
+//    sits at 0.34 % with the crush ending after 2.2-3.7 mm (S1 value 3.71 mm at 45 m/s).
+//    Two alternative caps show the trade: data/imitators/trainer_cap_s1.toml (designed by
+//    hand) meets S1 (2.07-2.43 mm), S3, S4, S5 at 0.20 %; data/imitators/trainer_cap_s2s6.toml
+//    (calibrated with S1 weighted 0.001, fits/cap_trainer_s2s6.json) meets S2 (0.58 %), S3,
+//    S4, S5, S6 (+0.21 J) with the crush ending after 5.0-8.8 mm. The soft derived law is
+//    the cause: a flat face on it sees only sigma_n(45 m/s) = 6.4 MPa.
+//  - S6 (deeper cuts raise the margin at 35 m/s) fails for the default (-0.17 J) and for
+//    trainer_cap_s1 (-2.67 J). The cuts thin every zone's ligament (t - d), so under the
+//    energy criterion a weakened cap absorbs less in every zone it crushed anyway (most in
 //    the thin fast zones S1 needs); it gains only if a zone intact at 35 m/s becomes
-//    crushable, and a zone near its limit then crawls: an overstress of 10 % needs
-//    (v_c/(2 D_i D))^(1/4) = 0.1 in the Cowper-Symonds law, v_c ~ 0.09 m/s, so it folds
-//    0.004 of 0.077 mm before the body slows. Meeting S6 needs a model change the study does
-//    not support (cuts in one zone only, a rate law without the infinite slope at zero rate,
-//    or a stud-velocity criterion); not done.
+//    crushable, and a zone near its limit then crawls: a 10 % overstress needs
+//    (v_c/(2 D_i D))^(1/4) = 0.1 in the Cowper-Symonds law, v_c ~ 0.09 m/s. S6 is met only
+//    with a short thick zone 3 intact at 35 m/s and a long crush beyond S1's 2.5 mm
+//    (trainer_cap_s2s6: zone 2's ligament 0.25 mm, zone 3 1.80 mm).
+//  - Why the S2-S6 cap is not the default: its margin from 45 m/s comes from zone 3, which
+//    the face force at 45 m/s crushes with little reserve, so under the reliability spec's
+//    scatter (data/uncertainty) 2 of 60 samples at 45 m/s stay below the threshold (the
+//    `table --spec` test expects none, as the field record of 100 firings without a failure
+//    does), and every default-dependent figure (golden table, reliability) would change. The
+//    choice is the project lead's.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <vector>
 
@@ -186,6 +194,33 @@ TEST(CapStudy, AnS1CapMeetsS1S3S4S5ButNotS2) {
     EXPECT_LE(d, 2.5e-3);
   }
   EXPECT_LT(c.energy_fraction_45, 0.005);
+}
+
+// The cap calibrated to S2-S6 (`soilpen fit cap --s1-weight 0.001 --interior-margins`,
+// fits/cap_trainer_s2s6.json, pasted into data/imitators/trainer_cap_s2s6.toml) meets S2,
+// S3, S4, S5 and S6 with the default soil, not S1 (and the file holds the record's cap).
+TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const Imitator imitator =
+      read_imitator(default_data_dir() / "imitators" / "trainer_cap_s2s6.toml");
+  const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law);
+  for (const StudyCheck& k : c.checks) EXPECT_EQ(k.met(), k.id != "S1") << k.id << " " << k.value;
+  EXPECT_GE(c.energy_fraction_45, 0.005);  // S2
+  EXPECT_LE(c.energy_fraction_45, 0.02);
+  EXPECT_GT(c.weakened_margin_35_J, c.margin_J[0]);  // S6
+  const double threshold = c.energy_J[0] - c.margin_J[0];
+  EXPECT_LE(std::abs(c.margin_J[0]), 0.1 * threshold);  // S5
+  for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold);
+
+  std::ifstream in(std::filesystem::path(SOILPEN_SOURCE_DIR) / "fits" / "cap_trainer_s2s6.json");
+  const nlohmann::json cap = nlohmann::json::parse(in).at("cap");
+  EXPECT_DOUBLE_EQ(imitator.cap->collapse_coefficient, cap.at("collapse_coefficient"));
+  EXPECT_DOUBLE_EQ(imitator.cap->energy_threshold_J, cap.at("energy_threshold_J"));
+  EXPECT_DOUBLE_EQ(imitator.cap->face_diameter_m * 1e3, cap.at("face_diameter_mm"));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(imitator.cap->zones[i].thickness_m * 1e3, cap.at("zone_thickness_mm")[i]);
+    EXPECT_DOUBLE_EQ(imitator.cap->zones[i].stroke_m * 1e3, cap.at("zone_stroke_mm")[i]);
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,18 +66,33 @@ struct CapCalibrationOptions {
   std::uint32_t seed = 20261213;  ///< nlopt::srand seed of the global stage (GN_CRS2_LM)
   int global_evaluations = 800;
   int local_evaluations = 300;
-  bool valid() const { return global_evaluations > 0 && local_evaluations >= 0; }
+  /// Weight of S1's violation in the objective (the others weigh 1). S1 and S2 exclude each
+  /// other on the derived soil (massless_face_energy_ceiling_J: at most 0.505 % of the impact
+  /// energy at 45 m/s if the crush ends within 2.5 mm), so with a small weight (e.g. 1e-3)
+  /// the calibration meets S2-S6 and, among the caps that do, prefers the one closest to S1.
+  /// 1 (default): all six alike, the calibration of fits/cap_trainer.json.
+  double s1_weight = 1;
+  /// Aim inside S2, S4, S5, S6 by a margin (S2 >= 0.55 %, S4 spread <= 0.18, S5 margins >=
+  /// +25 % from 45 m/s, S6 gain >= 5 % of the threshold), so that a calibrated cap meets them
+  /// robustly rather than by round-off at a bound. The checks keep the study's bounds.
+  bool interior_margins = false;
+  bool valid() const {
+    return global_evaluations > 0 && local_evaluations >= 0 && std::isfinite(s1_weight) &&
+           s1_weight >= 0;
+  }
 };
 
 /// Free constants: collapse coefficient k, face diameter, the three zone strokes and
 /// thicknesses (the cut depth stays as given; the zone diameters follow the face, a
 /// cylindrical cup); the
-/// threshold is set to the cap energy at 35 m/s (S5's "on the limit"). Minimises the total
-/// violation with NLopt (GN_CRS2_LM, seeded, then LN_BOBYQA).
+/// threshold is set to the cap energy at 35 m/s (S5's "on the limit"). Minimises the
+/// weighted violation (S1 by s1_weight, S2-S6 by 1; plus the interior margins' shortfall if
+/// asked) with NLopt (GN_CRS2_LM, seeded, then
+/// LN_BOBYQA).
 struct CapCalibration {
-  CapSpec cap;         ///< the calibrated cap
-  StudyChecks checks;  ///< at the calibrated cap
-  double objective = 0;
+  CapSpec cap;           ///< the calibrated cap
+  StudyChecks checks;    ///< at the calibrated cap
+  double objective = 0;  ///< the weighted violation at the calibrated cap
   int evaluations = 0;
   std::string nlopt_result;
   std::vector<std::string> free_names;

@@ -113,6 +113,9 @@ std::string cap_toml(const json& cap, const std::string& record_file, const std:
 }
 
 void validate(const FitCapArgs& args) {
+  if (!(std::isfinite(args.options.s1_weight) && args.options.s1_weight >= 0)) {
+    bad_option("--s1-weight", "a weight >= 0", fmt::format("{}", args.options.s1_weight));
+  }
   if (!args.options.valid() || args.options.global_evaluations <= 0) {
     bad_option("--global-evals", "a number of evaluations > 0",
                fmt::format("{}", args.options.global_evaluations));
@@ -341,6 +344,8 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
                          {"seed", args.options.seed},
                          {"global_evaluations", args.options.global_evaluations},
                          {"local_evaluations", args.options.local_evaluations},
+                         {"s1_weight", args.options.s1_weight},
+                         {"interior_margins", args.options.interior_margins},
                          {"evaluations", cal.evaluations},
                          {"result", cal.nlopt_result},
                          {"objective", cal.objective}}},

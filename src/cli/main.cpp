@@ -284,6 +284,14 @@ int main(int argc, char** argv) {
                    "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
       ->capture_default_str()
       ->type_name("N");
+  fit_cap
+      ->add_option("--s1-weight", fit_cap_args.options.s1_weight,
+                   "Weight of S1 in the objective (S2-S6 weigh 1); S1 and S2 exclude each other "
+                   "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
+      ->capture_default_str()
+      ->type_name("W");
+  fit_cap->add_flag("--interior-margins", fit_cap_args.options.interior_margins,
+                    "Aim inside S2, S4, S5, S6 by a margin (robust, not met by round-off)");
   fit_cap->add_flag("--check", fit_cap_args.check_only,
                     "No fit, nothing written: evaluate S1-S6 for the imitator's [cap] as given, "
                     "with the massless-face ceiling of the cap energy per velocity");
