@@ -26,11 +26,12 @@
 //    with a short thick zone 3 intact at 35 m/s and a long crush beyond S1's 2.5 mm
 //    (trainer_cap_s2s6: zone 2's ligament 0.25 mm, zone 3 1.80 mm).
 //  - Why the S2-S6 cap is not the default: its margin from 45 m/s comes from zone 3, which
-//    the face force at 45 m/s crushes with little reserve, so under the reliability spec's
-//    scatter (data/uncertainty) 2 of 60 samples at 45 m/s stay below the threshold (the
-//    `table --spec` test expects none, as the field record of 100 firings without a failure
-//    does), and every default-dependent figure (golden table, reliability) would change. The
-//    choice is the project lead's.
+//    the face force at 45 m/s crushes with little reserve: under the assumed scatter
+//    (data/uncertainty, crude MC, 2000 samples) P(no initiation) is 0.017 at 45 m/s and
+//    0.651 at 35 m/s, against 0.0045 and 0.365 for the default (the `table --spec` test
+//    expects no failure at 45 m/s, as the field record of 100 firings without one does, and
+//    fails with it), and every default-dependent figure (golden table, reliability) would
+//    change. The choice is the project lead's.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -261,6 +261,11 @@ TEST(FitCapCli, BadOptionsAreBadInput) {
   EXPECT_EQ(bad_seed.status, 2) << describe(bad_seed);
   const CliRun bad_format = run_fit_cap(dir / "cap.json", {"--format", "xml"});
   EXPECT_EQ(bad_format.status, 2) << describe(bad_format);
+  for (const char* weight : {"-1", "nan", "inf"}) {
+    const CliRun bad_weight = run_fit_cap(dir / "cap.json", {"--s1-weight", weight});
+    EXPECT_EQ(bad_weight.status, 2) << describe(bad_weight);
+    EXPECT_NE(bad_weight.err.find("--s1-weight"), std::string::npos) << describe(bad_weight);
+  }
   EXPECT_FALSE(fs::exists(dir / "cap.json"));
 }
 
