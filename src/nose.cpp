@@ -301,32 +301,11 @@ void NoseGeometry::moment_density(double s, bool from_left, double out[3]) const
   out[2] = w * sin_beta * sin_beta;
 }
 
+// Straight segments (cone, table): the density is linear in s between corners (the nodes
+// include the corners), so a Gauss rule in s is exact.
 void NoseGeometry::moment_integral(double s0, double s1, double out[3]) const {
   out[0] = out[1] = out[2] = 0;
   static const GaussRule rule = gauss_legendre(kGaussOrder);
-  if (profile_.shape == NoseShape::ogive || profile_.shape == NoseShape::hemisphere) {
-    // In phi, s = L - Ro cos(phi): the integrand 2 pi r (u + mu Ro sin(phi)) sin^k(beta)
-    // is smooth even at a hemisphere's tip.
-    const double ro = 2 * profile_.crh * radius_;
-    const double offset = ro - radius_;
-    auto phi_of = [&](double s) {
-      return std::acos(std::clamp((nose_length_ - s) / ro, -1.0, 1.0));
-    };
-    const double p0 = phi_of(s0), p1 = phi_of(s1);
-    const double half = 0.5 * (p1 - p0);
-    for (std::size_t i = 0; i < rule.x.size(); ++i) {
-      const double phi = p0 + half * (1 + rule.x[i]);
-      const double u = ro * std::cos(phi);
-      const double r = ro * std::sin(phi) - offset;
-      const double w = 2 * kPi * r * (u + friction_ * ro * std::sin(phi)) * half * rule.w[i];
-      const double sb = u / ro;
-      out[0] += w;
-      out[1] += w * sb;
-      out[2] += w * sb * sb;
-    }
-    return;
-  }
-  // Straight segments: the density is linear in s between corners (nodes include corners).
   const double half = 0.5 * (s1 - s0);
   for (std::size_t i = 0; i < rule.x.size(); ++i) {
     double d[3];
@@ -335,11 +314,10 @@ void NoseGeometry::moment_integral(double s0, double s1, double out[3]) const {
   }
 }
 
-void NoseGeometry::build_moment_table() {
-  moment_nodes_.clear();
-  if (nose_length_ <= 0) return;
+NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
+  MomentQuadrature q;
   constexpr int kIntervals = 128;
-  std::vector<double> nodes;
+  std::vector<double>& nodes = q.nodes;
   for (int i = 0; i <= kIntervals; ++i) nodes.push_back(nose_length_ * i / kIntervals);
   if (profile_.shape == NoseShape::tabulated)
     for (const auto& p : profile_.table) nodes.push_back(p.first);
@@ -348,16 +326,58 @@ void NoseGeometry::build_moment_table() {
                           [&](double x, double y) { return y - x < 1e-12 * nose_length_; }),
               nodes.end());
   nodes.back() = nose_length_;
+  if (profile_.shape == NoseShape::ogive || profile_.shape == NoseShape::hemisphere) {
+    // In phi, s = L - Ro cos(phi): the integrand 2 pi r (u + mu Ro sin(phi)) sin^k(beta)
+    // is smooth even at a hemisphere's tip.
+    static const GaussRule rule = gauss_legendre(kGaussOrder);
+    const double ro = 2 * profile_.crh * radius_;
+    const double offset = ro - radius_;
+    auto phi_of = [&](double s) {
+      return std::acos(std::clamp((nose_length_ - s) / ro, -1.0, 1.0));
+    };
+    for (std::size_t j = 1; j < nodes.size(); ++j) {
+      const double p0 = phi_of(nodes[j - 1]), p1 = phi_of(nodes[j]);
+      const double half = 0.5 * (p1 - p0);
+      for (std::size_t i = 0; i < rule.x.size(); ++i) {
+        const double phi = p0 + half * (1 + rule.x[i]);
+        const double u = ro * std::cos(phi);
+        const double sin_phi = std::sin(phi);
+        const double r = ro * sin_phi - offset;
+        q.points.push_back(MomentPoint{2 * kPi * r, u, sin_phi, half, u / ro});
+      }
+    }
+  }
+  return q;
+}
+
+void NoseGeometry::build_moment_table() {
+  moment_nodes_.clear();
+  if (nose_length_ <= 0) return;
+  if (!quadrature_) quadrature_ = std::make_shared<const MomentQuadrature>(make_quadrature());
+  const std::vector<double>& nodes = quadrature_->nodes;
+  static const GaussRule rule = gauss_legendre(kGaussOrder);
+  const double ro = 2 * profile_.crh * radius_;
   MomentNode first{};
   first.s = 0;
   moment_density(0, true, first.density_left);
   moment_density(0, false, first.density_right);
   moment_nodes_.push_back(first);
-  for (std::size_t i = 1; i < nodes.size(); ++i) {
+  for (std::size_t j = 1; j < nodes.size(); ++j) {
     MomentNode node{};
-    node.s = nodes[i];
-    double piece[3];
-    moment_integral(nodes[i - 1], nodes[i], piece);
+    node.s = nodes[j];
+    double piece[3] = {0, 0, 0};
+    if (!quadrature_->points.empty()) {
+      // w = 2 pi r (u + mu Ro sin(phi)) (dphi/2) w_i, in that order of operations.
+      const MomentPoint* p = &quadrature_->points[(j - 1) * rule.x.size()];
+      for (std::size_t i = 0; i < rule.x.size(); ++i, ++p) {
+        const double w = p->two_pi_r * (p->u + friction_ * ro * p->sin_phi) * p->half * rule.w[i];
+        piece[0] += w;
+        piece[1] += w * p->sin_beta;
+        piece[2] += w * p->sin_beta * p->sin_beta;
+      }
+    } else {
+      moment_integral(nodes[j - 1], nodes[j], piece);
+    }
     for (int k = 0; k < 3; ++k) node.g[k] = moment_nodes_.back().g[k] + piece[k];
     moment_density(node.s, true, node.density_left);
     moment_density(node.s, false, node.density_right);

@@ -125,6 +125,13 @@ int lean_scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vecto
   return 0;
 }
 
+// Z_i = c_i X_i (SUNDIALS: in place when X == Z, one vector a scale: the same products).
+int lean_scale_vector_array(int nvec, realtype* c, N_Vector* X, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  for (int i = 0; i < nvec; ++i) lean_scale(c[i], X[i], Z[i]);
+  return 0;
+}
+
 // Installs the lean operations on v (integrators' clones of v copy its operation table).
 void use_lean_operations(N_Vector v) {
   v->ops->nvlinearsum = lean_linear_sum;
@@ -132,6 +139,7 @@ void use_lean_operations(N_Vector v) {
   v->ops->nvwrmsnorm = lean_wrms_norm;
   v->ops->nvlinearcombination = lean_linear_combination;
   v->ops->nvscaleaddmulti = lean_scale_add_multi;
+  v->ops->nvscalevectorarray = lean_scale_vector_array;
 }
 
 void check(int flag, const char* what, const std::string& detail) {

@@ -19,6 +19,7 @@
 // the hemisphere; cone and table segments are Gauss-Legendre panels in s.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "soilpen/imitator.hpp"
@@ -109,6 +110,23 @@ class NoseGeometry {
     double density_right[3];
   };
   std::vector<MomentNode> moment_nodes_;
+  // What the moment table needs that does not depend on friction: the table's stations and,
+  // for an ogive or hemisphere, its quadrature points with their trigonometry (the friction
+  // enters the integrand linearly, but is applied in the same operations as before, so that
+  // the table is bit-identical to one computed from scratch). Shared by with_friction copies.
+  struct MomentPoint {
+    double two_pi_r;  // 2 pi r
+    double u;         // Ro cos(phi)
+    double sin_phi;
+    double half;      // half the panel's width in phi
+    double sin_beta;  // u / Ro
+  };
+  struct MomentQuadrature {
+    std::vector<double> nodes;
+    std::vector<MomentPoint> points;  // per interval between nodes, one per Gauss point
+  };
+  std::shared_ptr<const MomentQuadrature> quadrature_;
+  MomentQuadrature make_quadrature() const;
   void build_moment_table();
   void moment_density(double s, bool from_left, double out[3]) const;
   void moment_integral(double s0, double s1, double out[3]) const;
