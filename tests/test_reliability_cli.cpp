@@ -105,6 +105,29 @@ TEST(ReliabilityCli, EvidenceFiguresOfTheHundredOfHundredRecord) {
   EXPECT_NEAR(sum, 1.0, 1e-12);  // squared direction cosines
 }
 
+TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
+  // At 45 m/s FORM converges to beta = 7.29 on a smooth stretch of g while crude MC finds
+  // P_f = 0.0045 behind a kink (README): the check finds the kink along -law_linear_scale
+  // and FORM's numbers stay those of form().
+  const std::string spec =
+      (fs::path(SOILPEN_SOURCE_DIR) / "data/uncertainty/trainer_45mps.toml").string();
+  const test::CliRun run = run_cli(
+      {"reliability", "--spec", spec, "--method", "form", "--threads", "2", "--format", "json"});
+  ASSERT_EQ(run.status, 0) << describe(run);
+  const json j = json::parse(run.out);
+  EXPECT_NEAR(j["beta"].get<double>(), 7.29, 0.01);
+  EXPECT_FALSE(j["form_check"]["smooth"].get<bool>());
+  ASSERT_FALSE(j["warnings"].empty());
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("not reliable"), std::string::npos);
+  bool rate_term = false;
+  for (const json& f : j["form_check"]["findings"])
+    rate_term |= f["kind"] == "slope_jump" && f["ray"] == "law_linear_scale" && f["sign"] == -1;
+  EXPECT_TRUE(rate_term) << j["form_check"].dump();
+  // FORM's calls (2d + 1 per gradient) plus the check's.
+  EXPECT_GT(j["model_calls"].get<std::uint64_t>(),
+            j["form_check"]["model_calls"].get<std::uint64_t>() + 23);
+}
+
 TEST(ReliabilityCli, BadSpecsAndOptionsExitTwoNamingFileAndKey) {
   const std::string text = test::slurp(kSpec);
   const test::TempDir dir;

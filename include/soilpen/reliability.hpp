@@ -180,6 +180,49 @@ struct FormResult {
 FormResult form(int dimension, const LimitStateFunction& g, const Evaluator& evaluator,
                 const FormOptions& options = {});
 
+/// A check of FORM's premise that g is smooth and that u* is the nearest failure point: g is
+/// probed along rays from the origin (to u*, and both ways along every axis) at
+/// `points_per_ray` radii up to |beta| (at least 3). Where the second difference of g is
+/// largest, the probe is refined `levels` times (`refine_points` sub-steps over the two
+/// steps about it, step / (refine_points / 2)). For smooth g the largest second difference
+/// falls like step^2 (by (refine_points/2)^2 = 64 per level), for a kink (slope jump) like
+/// step (8), for a jump not at all (1): a ray is non-smooth when it falls by less than
+/// `smooth_ratio` at every level while staying above the noise floor
+/// `floor` (|g(0)| + range of g on the ray). Independent of form(): it does not change FORM's
+/// numbers, and its model calls are its own.
+struct FormCheckOptions {
+  int points_per_ray = 8;
+  int refine_points = 16;  ///< even, >= 4
+  int levels = 2;
+  double smooth_ratio = 20;  ///< between the kink's 8 and the smooth 64 of the defaults
+  double floor = 1e-4;
+  bool valid() const;
+};
+
+struct FormCheckFinding {
+  enum class Kind { slope_jump, nearer_failure, solver_failure };
+  Kind kind = Kind::slope_jump;
+  int axis = -1;      ///< -1: the ray to the design point
+  int sign = 1;       ///< direction along the axis
+  double radius = 0;  ///< |u| where it was found
+  double g = 0;       ///< g there (slope_jump: at the refined stencil's centre)
+  /// slope_jump: the largest second difference at the finest level and the factor by which
+  /// it fell over the last refinement.
+  double second_difference = 0, fall_ratio = 0;
+  std::string message;  ///< solver_failure: the solver's message
+};
+
+struct FormCheck {
+  std::vector<FormCheckFinding> findings;
+  std::uint64_t model_calls = 0;
+  bool smooth() const { return findings.empty(); }
+};
+
+/// Probes g about a FORM result (see FormCheckOptions). A probe whose solve fails is a
+/// finding (solver_failure), not an exception.
+FormCheck check_form(int dimension, const LimitStateFunction& g, const Evaluator& evaluator,
+                     const FormResult& result, const FormCheckOptions& options = {});
+
 // ---- importance sampling ---------------------------------------------------------------
 
 struct ImportanceOptions {

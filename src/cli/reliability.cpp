@@ -360,6 +360,52 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     j["importance"] = importance;
     j["alpha"] = alpha;
     std::uint64_t calls = f.model_calls;
+    if (method == "form") {
+      // FORM assumes a smooth g whose nearest failure point is u*: probe that (the default
+      // cap's limit state has kinks where a zone's crush starts or stops).
+      const FormCheck check = check_form(d, g, *evaluator, f);
+      calls += check.model_calls;
+      auto ray_name = [&](const FormCheckFinding& x) {
+        return x.axis < 0 ? std::string("the ray to the design point")
+                          : fmt::format("the {}{} axis", x.sign < 0 ? "-" : "+",
+                                        to_string(spec.inputs[x.axis].name));
+      };
+      json findings = json::array(), warnings = json::array();
+      for (const FormCheckFinding& x : check.findings) {
+        const char* kind = x.kind == FormCheckFinding::Kind::slope_jump       ? "slope_jump"
+                           : x.kind == FormCheckFinding::Kind::nearer_failure ? "nearer_failure"
+                                                                              : "solver_failure";
+        json item = {
+            {"kind", kind},
+            {"ray", x.axis < 0 ? std::string("design_point") : to_string(spec.inputs[x.axis].name)},
+            {"sign", x.sign},
+            {"radius_u", x.radius},
+            {"g_J", number_or_null(x.g)}};
+        if (x.kind == FormCheckFinding::Kind::slope_jump) {
+          item["second_difference_J"] = x.second_difference;
+          item["fall_ratio"] = number_or_null(x.fall_ratio);
+        }
+        if (!x.message.empty()) item["message"] = x.message;
+        findings.push_back(item);
+        if (x.kind == FormCheckFinding::Kind::slope_jump)
+          warnings.push_back(fmt::format(
+              "the limit state is not smooth: along {} its slope jumps at |u| = {:.3g} (g = "
+              "{:.4g} J): FORM's beta is not reliable here, use mc, is or subset",
+              ray_name(x), x.radius, x.g));
+        else if (x.kind == FormCheckFinding::Kind::nearer_failure)
+          warnings.push_back(fmt::format(
+              "along {} the limit state fails at |u| = {:.3g} < beta = {:.3g} (g = {:.4g} J): "
+              "the design point is not the nearest failure point, FORM's beta is not reliable "
+              "here, use mc, is or subset",
+              ray_name(x), x.radius, f.beta, x.g));
+        else
+          warnings.push_back(fmt::format("the check's solve failed along {} at |u| = {:.3g}: {}",
+                                         ray_name(x), x.radius, x.message));
+      }
+      j["form_check"] = {
+          {"smooth", check.smooth()}, {"model_calls", check.model_calls}, {"findings", findings}};
+      j["warnings"] = warnings;
+    }
     std::vector<SolverFailure> failures;
     if (method == "is") {
       ImportanceOptions o;
