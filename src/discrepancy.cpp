@@ -12,8 +12,10 @@
 #include <memory>
 #include <mutex>
 #include <numbers>
+#include <numeric>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "sampling.hpp"
 #include "soilpen/io.hpp"
@@ -270,11 +272,23 @@ std::vector<double> history_values(const TrajectoryResult& r, const ShotHistory&
 TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
                             const ImpactConditions& impact, const TrajectoryOptions& options,
                             const PenetrationModel* straight = nullptr) {
-  if (!model.planar) {
+  // At 90 deg the planar model is the 1-D model (the planar tests check 1e-6 in depth): the
+  // body neither pitches nor drifts, so the straight path is solved instead at a tenth of
+  // the cost.
+  if (!model.planar || impact.angle_deg == 90) {
     if (straight) return straight->with_law(model.law).solve(impact, options);
     return PenetrationModel(imitator, model.law).solve(impact, options);
   }
   PlanarOptions planar;
+  // The diagnosis's planar solves run at rel_tol 1e-6, 100x the absolute tolerances (1e-7 m,
+  // 1e-6 rad/s) and 4 rings rather than the model's defaults (1e-8, 1x, 6), which aim at a
+  // 1e-8 energy balance. Measured on the trainer, R, B = 1.3e5 Pa, 3; 2e5 Pa, 0.9; 6e5 Pa,
+  // 1.2 at 30-80 deg and 10-80 m/s: 45-55 % of the steps and 2/3 of the work per step; the
+  // depth moves by <= 1e-5 m, a fifth of the 8-sector discretisation's own error (~5e-5 m
+  // against 16 x 12) and two orders below a millimetre of field noise.
+  planar.rel_tol = 1e-6;
+  planar.abs_tol_scale = 100;
+  planar.rings = 4;
   planar.stop_velocity_mps = options.stop_velocity_mps;
   planar.t_max_s = options.t_max_s;
   planar.gravity_mps2 = options.gravity_mps2;
@@ -363,8 +377,20 @@ class Engine {
       // A shot with a history records it; its replicates share that solve.
       if (has_history_[i]) record[it->second] = true;
     }
+    // The costliest solves first (parallel_for hands them out in order): planar before
+    // straight, then shallow before steep (a planar solve at 30 deg takes ~5x the steps of
+    // one at 90 deg), then fast before slow.
+    std::vector<std::size_t> order(representative.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    const auto cost_rank = [&](std::size_t k) {
+      const std::size_t i = representative[k];
+      return std::make_tuple(!models[i].planar, rows[i].angle_deg, -rows[i].velocity_mps);
+    };
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return cost_rank(a) < cost_rank(b); });
     std::vector<TrajectoryResult> results(representative.size());
-    detail::parallel_for(representative.size(), setup_.threads, [&](std::size_t k) {
+    detail::parallel_for(order.size(), setup_.threads, [&](std::size_t j) {
+      const std::size_t k = order[j];
       const std::size_t i = representative[k];
       const Observation& o = rows[i];
       Imitator imitator = setup_.imitator;

@@ -501,7 +501,8 @@ bool PlanarOptions::valid() const {
          std::isfinite(friction_slip_speed_mps) && friction_slip_speed_mps > 0 &&
          std::isfinite(stop_velocity_mps) && stop_velocity_mps > 0 && std::isfinite(t_max_s) &&
          t_max_s > 0 && std::isfinite(gravity_mps2) && gravity_mps2 >= 0 && rel_tol > 0 &&
-         rel_tol <= 1e-4 && max_steps > 0 && std::isfinite(sample_rate_hz) && sample_rate_hz > 0;
+         rel_tol <= 1e-4 && std::isfinite(abs_tol_scale) && abs_tol_scale > 0 && max_steps > 0 &&
+         std::isfinite(sample_rate_hz) && sample_rate_hz > 0;
 }
 
 const char* to_string(PlanarStop reason) {
@@ -766,6 +767,7 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
   ode.rel_tol = options.rel_tol;
   const double energy_floor = 1e-9 * std::max(1.0, result.impact_energy_J);
   ode.abs_tol = {1e-9, 1e-9, 1e-10, 1e-9, 1e-9, 1e-8, energy_floor, 1e-9};
+  for (double& tol : ode.abs_tol) tol *= options.abs_tol_scale;
 
   const double dt = 1.0 / options.sample_rate_hz;
   auto sample = [&](double t, const double* y) {

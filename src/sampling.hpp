@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <thread>
@@ -10,28 +11,29 @@
 
 namespace soilpen::detail {
 
-/// Runs body(i) for i in [0, n) on up to `threads` threads (contiguous blocks); the first
-/// exception is rethrown after all threads have joined. The result does not depend on the
-/// thread count when each body(i) writes only its own slot.
+/// Runs body(i) for i in [0, n) on up to `threads` threads. The indices are handed out in
+/// order, one at a time, to whichever thread is free (the solves differ in cost by 10x, so
+/// fixed blocks leave a thread idle): callers put the costliest first. Every index runs; the
+/// exception of the lowest failing index is rethrown after all threads have joined, so the
+/// outcome does not depend on the thread count when each body(i) writes only its own slot.
 template <class Body>
 void parallel_for(std::size_t n, int threads, const Body& body) {
   const std::size_t workers =
       std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), n);
-  if (workers <= 1) {
-    for (std::size_t i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::vector<std::exception_ptr> errors(workers);
-  const auto run_block = [&](std::size_t w) {
-    try {
-      for (std::size_t i = w * n / workers; i < (w + 1) * n / workers; ++i) body(i);
-    } catch (...) {
-      errors[w] = std::current_exception();
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  const auto run = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      try {
+        body(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
     }
   };
   std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run_block, w);
-  run_block(0);
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run);
+  run();
   for (auto& t : pool) t.join();
   for (const auto& e : errors) {
     if (e) std::rethrow_exception(e);

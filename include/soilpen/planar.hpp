@@ -85,7 +85,10 @@ struct PlanarOptions {
   double stop_velocity_mps = 2.5;         ///< speed of the centre of mass (> 0)
   double t_max_s = 0.020;
   double gravity_mps2 = 9.80665;
-  double rel_tol = 1e-8;         ///< Adams at this, BDF at a tenth: depth to ~1e-7, energy ~1e-8
+  double rel_tol = 1e-8;  ///< Adams at this, BDF at a tenth: depth to ~1e-7, energy ~1e-8
+  /// Multiplies the absolute tolerances: positions and path 1e-9 m, pitch 1e-10 rad, speeds
+  /// 1e-9 m/s, pitch rate 1e-8 rad/s, work 1e-9 of the impact energy (> 0).
+  double abs_tol_scale = 1;
   long max_steps = 200000;       ///< bound on integrator steps per solve (never hang)
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
   bool record_history = false;
