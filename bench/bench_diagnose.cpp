@@ -6,6 +6,7 @@
 //                  repetitions: a diagnosis takes seconds.
 #include <benchmark/benchmark.h>
 
+#include "../tests/reference_setup.hpp"
 #include "soilpen/discrepancy.hpp"
 #include "soilpen/io.hpp"
 
@@ -13,13 +14,7 @@ namespace {
 
 void BM_Diagnose96(benchmark::State& state) {
   using namespace soilpen;
-  ResistanceLaw law;
-  law.static_Pa = 2e5;
-  law.inertial_B = 0.9;
-  law.linear_Pa_s_per_m = 0;
-  ForwardSetup setup{read_imitator(default_data_dir() / "imitators" / "trainer.toml"), law,
-                     TrajectoryOptions{}, 2};
-  setup.trajectory.use_cap = false;
+  const ForwardSetup setup = test::rigid_reference_setup();
   const DiagnosisData data = generate_with_effect(
       setup, ShotDesign{{10, 30, 55, 80}, {30, 60, 90}, 8}, {0.03, 0, 1001}, {"rate", {5e4}});
   std::string cause;

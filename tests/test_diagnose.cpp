@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "reference_setup.hpp"
 #include "soilpen/discrepancy.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/soil.hpp"
@@ -18,17 +19,6 @@
 namespace soilpen {
 namespace {
 
-ForwardSetup rigid_setup() {
-  ResistanceLaw law;
-  law.static_Pa = 2e5;
-  law.inertial_B = 0.9;
-  law.linear_Pa_s_per_m = 0;
-  ForwardSetup s{read_imitator(default_data_dir() / "imitators" / "trainer.toml"), law,
-                 TrajectoryOptions{}, 2};
-  s.trajectory.use_cap = false;
-  return s;
-}
-
 // The straight-path candidates (the planar one is slow and tested on its own).
 DiagnoseOptions fast_options() {
   DiagnoseOptions o;
@@ -37,7 +27,7 @@ DiagnoseOptions fast_options() {
 }
 
 TEST(Diagnose, CleanDataGivesNoneAndReportsInapplicableCandidates) {
-  const ForwardSetup setup = rigid_setup();
+  const ForwardSetup setup = test::rigid_reference_setup();
   const DiagnosisData data = generate_with_effect(setup, ShotDesign{{35, 45, 57}, {45, 80}, 4},
                                                   {0.02, 0, 7}, HiddenEffect{});
   const Diagnosis d = diagnose(setup, data, fast_options());
@@ -56,7 +46,7 @@ TEST(Diagnose, ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) {
   // angles; with a 40 mm offset on 10-80 m/s x 45, 80 deg x 3 shots (2 % noise, seed 11)
   // both beat the baseline (Delta BIC ~ 27) but not each other: the answer must be
   // `ambiguous` naming both, with shots that would separate them - not a guess.
-  const ForwardSetup setup = rigid_setup();
+  const ForwardSetup setup = test::rigid_reference_setup();
   const DiagnosisData data =
       generate_with_effect(setup, ShotDesign{{10, 20, 35, 50, 65, 80}, {45, 80}, 3}, {0.02, 0, 11},
                            {"datum_offset", {0.04}});
@@ -72,7 +62,7 @@ TEST(Diagnose, ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) {
 }
 
 TEST(Diagnose, ObliqueRotationNeedsTwoAnglesAndHistoriesMustMatchAShot) {
-  const ForwardSetup setup = rigid_setup();
+  const ForwardSetup setup = test::rigid_reference_setup();
   const DiagnosisData one_angle =
       generate_with_effect(setup, ShotDesign{{35, 57}, {60}, 3}, {0.02, 0, 3}, HiddenEffect{});
   DiagnoseOptions options;
@@ -119,7 +109,7 @@ TEST(Diagnose, PowerAnalysisFindsTheSmallestDetectedSizeAndStopsEarly) {
   // needed), diagnosed with datum_offset and overburden only: the offsets tried run up from
   // 2 mm; a size below the first detected one is dropped at its first miss, the detected one
   // is named in both repeats, and none larger is run.
-  const ForwardSetup setup = rigid_setup();
+  const ForwardSetup setup = test::rigid_reference_setup();
   CampaignDesign design;
   design.shots = ShotDesign{{10, 45, 80}, {45, 90}, 3};
   design.noise = DepthNoise{0.01, 0, 41};

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../reference_setup.hpp"
 #include "soilpen/discrepancy.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/planar.hpp"
@@ -25,17 +26,6 @@ namespace {
 
 constexpr int kSeeds = 10;
 constexpr double kNoise = 0.03;
-
-ForwardSetup rigid_setup() {
-  ResistanceLaw law;
-  law.static_Pa = 2e5;
-  law.inertial_B = 0.9;
-  law.linear_Pa_s_per_m = 0;
-  ForwardSetup s{read_imitator(default_data_dir() / "imitators" / "trainer.toml"), law,
-                 TrajectoryOptions{}, 2};
-  s.trajectory.use_cap = false;
-  return s;
-}
 
 // The trainer's field batch (DESIGN.md 3.7): 35-57 m/s x 45, 60, 80 deg x 8 shots = 96.
 ShotDesign field_batch() {
@@ -54,7 +44,7 @@ struct Tally {
 // `truth` is the effect's reported size; NaN to take it from the hidden values.
 Tally run(const HiddenEffect& effect, const ShotDesign& design, const HistoryDesign& histories = {},
           double moisture_max = 0, double truth = std::numeric_limits<double>::quiet_NaN()) {
-  const ForwardSetup setup = rigid_setup();
+  const ForwardSetup setup = test::rigid_reference_setup();
   if (std::isnan(truth) && effect.cause != "none")
     truth = effect.values.at(make_candidate(effect.cause)->size_index());
   Tally t;
@@ -127,7 +117,7 @@ TEST(HiddenEffect, ObliqueRotationOnTheWideDesign) {
   // The data come from the planar (pitching) model; the size is the vertical-depth ratio
   // planar / straight at the shallowest angle (30 deg) and the mean velocity (43.75 m/s) at
   // the true R and B, computed here from the two models.
-  const ForwardSetup setup = rigid_setup();
+  const ForwardSetup setup = test::rigid_reference_setup();
   const ImpactConditions shallow{43.75, 30};
   PlanarOptions planar;
   const double ratio =
