@@ -27,18 +27,26 @@ Imitator flat_body() {
 }
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kFlatArea = kPi * 0.041 * 0.041;  // flat_body()'s face
+
+// The flat body's rigid solve (B = C = 0 in the closed-form tests below).
+TrajectoryResult solve_flat(const ResistanceLaw& law, double v0, double angle_deg,
+                            double t_max_s = TrajectoryOptions{}.t_max_s) {
+  TrajectoryOptions options;
+  options.use_cap = false;
+  options.t_max_s = t_max_s;
+  return PenetrationModel(flat_body(), law).solve({v0, angle_deg}, options);
+}
 
 TEST(DepthStrength, OverburdenOnAFlatNoseMatchesTheEnergyBalance) {
   const Imitator body = flat_body();
-  const double area = kPi * 0.041 * 0.041;
+  const double area = kFlatArea;
   ResistanceLaw law;
   law.static_Pa = 2e5;
   law.inertial_B = 0;
   law.static_gradient_Pa_per_m = 4e6;
   const double angle = 60, s = std::sin(angle * kPi / 180), v0 = 40, vs = 2.5, g = 9.80665;
-  TrajectoryOptions options;
-  options.use_cap = false;
-  const TrajectoryResult r = PenetrationModel(body, law).solve({v0, angle}, options);
+  const TrajectoryResult r = solve_flat(law, v0, angle);
   // a z^2 + b z - c = 0 with a = A g_R s / 2, b = A R - m g s, c = m (v0^2 - vs^2) / 2.
   const double a = 0.5 * area * law.static_gradient_Pa_per_m * s;
   const double b = area * law.static_Pa - body.mass_kg * g * s;
@@ -51,17 +59,14 @@ TEST(DepthStrength, OverburdenOnAFlatNoseMatchesTheEnergyBalance) {
 
 TEST(DepthStrength, SurfaceLayerOnAFlatNoseMatchesTheEnergyBalance) {
   const Imitator body = flat_body();
-  const double area = kPi * 0.041 * 0.041;
+  const double area = kFlatArea;
   ResistanceLaw law;
   law.static_Pa = 3e5;
   law.inertial_B = 0;
   law.layer_thickness_m = 0.05;
   law.layer_static_Pa = 4e5;
-  const double angle = 90, v0 = 40, vs = 2.5, g = 9.80665;
-  TrajectoryOptions options;
-  options.use_cap = false;
-  options.t_max_s = 0.5;  // the weak soil needs ~0.1 s to stop
-  const TrajectoryResult r = PenetrationModel(body, law).solve({v0, angle}, options);
+  const double v0 = 40, vs = 2.5, g = 9.80665;
+  const TrajectoryResult r = solve_flat(law, v0, 90, 0.5);  // the weak soil needs ~0.1 s
   // m (v0^2 - vs^2)/2 + m g z = A R z + A R_layer h   (z > h)
   const double z = (0.5 * body.mass_kg * (v0 * v0 - vs * vs) - area * law.layer_static_Pa * 0.05) /
                    (area * law.static_Pa - body.mass_kg * g);
