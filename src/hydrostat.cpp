@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "soilpen/fit.hpp"
@@ -101,6 +102,18 @@ HydrostatFit fit_hydrostat(const HydrostatCurve& curve) {
   fit.max_data_strain = max_strain;
   fit.modulus_at_max_data_Pa = fit.law.tangent_modulus(max_strain);
   return fit;
+}
+
+nlohmann::json hydrostat_fit_json(const HydrostatFit& fit) {
+  return {{"initial_modulus_Pa", fit.law.initial_modulus_Pa},
+          {"locking_strain", fit.law.locking_strain},
+          {"exponent", fit.law.exponent},
+          {"rms_residual_Pa", fit.rms_residual_Pa},
+          {"max_abs_residual_Pa", fit.max_abs_residual_Pa},
+          {"max_data_strain", fit.max_data_strain},
+          {"modulus_at_max_data_Pa", fit.modulus_at_max_data_Pa},
+          {"evaluations", fit.evaluations},
+          {"nlopt_result", fit.nlopt_result}};
 }
 
 }  // namespace soilpen

@@ -51,18 +51,7 @@ json law_to_json(const ResistanceLaw& law) {
 
 json to_json(const SoilLaw& s) {
   json j{{"law", law_to_json(s.law)}, {"from_override", s.from_override}};
-  if (s.hydrostat) {
-    const HydrostatFit& h = *s.hydrostat;
-    j["hydrostat"] = {{"initial_modulus_Pa", h.law.initial_modulus_Pa},
-                      {"locking_strain", h.law.locking_strain},
-                      {"exponent", h.law.exponent},
-                      {"rms_residual_Pa", h.rms_residual_Pa},
-                      {"max_abs_residual_Pa", h.max_abs_residual_Pa},
-                      {"max_data_strain", h.max_data_strain},
-                      {"modulus_at_max_data_Pa", h.modulus_at_max_data_Pa},
-                      {"evaluations", h.evaluations},
-                      {"nlopt_result", h.nlopt_result}};
-  }
+  if (s.hydrostat) j["hydrostat"] = hydrostat_fit_json(*s.hydrostat);
   if (s.cavity) {
     json points = json::array();
     for (const CavityPoint& p : s.cavity->points)

@@ -167,3 +167,20 @@ TEST(LawCache, SimulateOutputIsTheSameFromTheCache) {
 }
 
 }  // namespace
+
+// The cache entry's hydrostat object is hydrostat_fit_json of the fit (the one writer, shared
+// with `soilpen law --format json`), and reads back to the same numbers, key for key.
+TEST(LawCache, HydrostatEntryIsTheSharedJson) {
+  const soilpen::test::TempDir dir;
+  const soilpen::Soil soil = dry_sand();
+  const SoilLaw first = soilpen::derive_soil_law_cached(soil, {}, dir.path());
+  ASSERT_TRUE(first.hydrostat.has_value());
+  ASSERT_EQ(entries(dir.path()).size(), 1u);
+  const auto j = nlohmann::json::parse(soilpen::test::slurp(entries(dir.path()).front()));
+  EXPECT_EQ(j.at("soil_law").at("hydrostat"), soilpen::hydrostat_fit_json(*first.hydrostat));
+  EXPECT_EQ(j.at("soil_law").at("hydrostat").size(), 9u);
+  const SoilLaw second = soilpen::derive_soil_law_cached(soil, {}, dir.path());
+  ASSERT_TRUE(second.hydrostat.has_value());
+  EXPECT_EQ(soilpen::hydrostat_fit_json(*second.hydrostat),
+            soilpen::hydrostat_fit_json(*first.hydrostat));
+}

@@ -2,6 +2,7 @@
 // smooth monotone law fitted to it.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -48,5 +49,11 @@ struct HydrostatFit {
 /// Least-squares fit (NLopt, bounded, deterministic) of HydrostatLaw to the curve; the
 /// residual is relative to the largest data pressure so every point counts.
 HydrostatFit fit_hydrostat(const HydrostatCurve& curve);
+
+/// The fit as a JSON object: initial_modulus_Pa, locking_strain, exponent, rms_residual_Pa,
+/// max_abs_residual_Pa, max_data_strain, modulus_at_max_data_Pa, evaluations, nlopt_result.
+/// The one writer of these keys, for `soilpen law --format json` and the derived-law cache
+/// (law_cache.cpp reads them back under the same names).
+nlohmann::json hydrostat_fit_json(const HydrostatFit& fit);
 
 }  // namespace soilpen

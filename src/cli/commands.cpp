@@ -319,18 +319,7 @@ json law_report_json(const SoilLaw& soil_law, const std::string& soil) {
                                {"points", f.points},
                                {"with_linear_term", f.with_linear_term}};
   }
-  if (soil_law.hydrostat) {
-    const HydrostatFit& h = *soil_law.hydrostat;
-    j["hydrostat"] = json{{"initial_modulus_Pa", h.law.initial_modulus_Pa},
-                          {"locking_strain", h.law.locking_strain},
-                          {"exponent", h.law.exponent},
-                          {"rms_residual_Pa", h.rms_residual_Pa},
-                          {"max_abs_residual_Pa", h.max_abs_residual_Pa},
-                          {"max_data_strain", h.max_data_strain},
-                          {"modulus_at_max_data_Pa", h.modulus_at_max_data_Pa},
-                          {"evaluations", h.evaluations},
-                          {"nlopt_result", h.nlopt_result}};
-  }
+  if (soil_law.hydrostat) j["hydrostat"] = hydrostat_fit_json(*soil_law.hydrostat);
   if (soil_law.cavity) {
     const CavityExpansionTable& c = *soil_law.cavity;
     json table = json::array();
