@@ -8,12 +8,13 @@
 // From full embedment on (the cap no longer crushing) the force is c0 + c1 v + c2 v^2 and
 // the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail), so
 // CVODE integrates only the entry (and the crush). Cost at 45 m/s, 80 deg (callgrind, the
-// default rel_tol 1e-9): rigid 55 steps, 0.90 M instructions per solve; with the cap 86 steps,
-// 1.84 M (at rel_tol 1e-8: 50 / 0.80 M and 69 / 1.55 M). On the 2-core Xeon 2.0 GHz of the
-// benchmarks the IPC is ~1, so that is ~450 / ~900 us per solve (the README's Benchmarks has
-// the tools/bench medians with the load they were measured at; an earlier "105 / 240 us"
-// here assumed a higher IPC and was wrong). The 50 / 100 us targets are not met: ~80 % is
-// inside CVODE at ~13 k instructions per step of per-step machinery for a 3-5 state system
+// default rel_tol 1e-9): rigid 55 steps, 0.64 M instructions per solve; with the cap 86 steps,
+// 1.30 M (before the lean vector operations of src/ode.cpp: 0.90 M and 1.84 M). On the 2-core
+// Xeon 2.0 GHz of the benchmarks the IPC is ~1, so that is ~320 / ~650 us per solve (the
+// README's Benchmarks has the tools/bench medians with the load they were measured at; an
+// earlier "105 / 240 us" here assumed a higher IPC and was wrong). The 50 / 100 us targets
+// are not met: most of it is inside CVODE, at ~13 k instructions per step (before the lean
+// vector operations) of per-step machinery for a 3-5 state system
 // (Nordsieck prediction, fixed-point corrector, error test, root check), and the step count
 // is set by CVODE's order and step-size ramp from the tip's first contact rather than by the
 // tolerance (43 steps even at rel_tol 1e-6). CVODE's Adams method against ARKODE's ERK at

@@ -7,7 +7,8 @@
 //
 // The soil: R = 2e5 Pa, B = 0.9, C = 0 (a sand with some static strength, so that R and B
 // both matter), the trainer's rigid nose, 3 % relative depth noise. The sizes are those
-// `soilpen diagnose --power` finds detectable on these designs (README, "Power").
+// `soilpen diagnose --power` finds detectable on these designs, or larger (README, "Power of
+// the shipped designs": measured 2026-12-16).
 #include <gtest/gtest.h>
 
 #include <cmath>
