@@ -325,6 +325,17 @@ FormCheck check_form(int d, const LimitStateFunction& g, const Evaluator& evalua
       u[ray.first] = ray.second * r;
     }
   };
+  // Records a finding of `kind` on `ray` at radius r where g = value.
+  auto add_finding = [&](FormCheckFinding::Kind kind, const std::pair<int, int>& ray, double r,
+                         double value) -> FormCheckFinding& {
+    FormCheckFinding& f = check.findings.emplace_back();
+    f.kind = kind;
+    f.axis = ray.first;
+    f.sign = ray.second;
+    f.radius = r;
+    f.g = value;
+    return f;
+  };
   // Evaluates the radii on a ray; false (and a finding) when a solve failed.
   auto evaluate_ray = [&](const std::pair<int, int>& ray, const std::vector<double>& radii,
                           std::vector<double>& values) {
@@ -335,14 +346,8 @@ FormCheck check_form(int d, const LimitStateFunction& g, const Evaluator& evalua
     values.resize(radii.size());
     for (std::size_t i = 0; i < radii.size(); ++i) {
       if (!e[i].ok()) {
-        FormCheckFinding f;
-        f.kind = FormCheckFinding::Kind::solver_failure;
-        f.axis = ray.first;
-        f.sign = ray.second;
-        f.radius = radii[i];
-        f.g = e[i].g;
-        f.message = e[i].error;
-        check.findings.push_back(f);
+        add_finding(FormCheckFinding::Kind::solver_failure, ray, radii[i], e[i].g).message =
+            e[i].error;
         return false;
       }
       values[i] = e[i].g;
@@ -373,13 +378,7 @@ FormCheck check_form(int d, const LimitStateFunction& g, const Evaluator& evalua
     if (g0 > 0) {
       for (int i = 1; i <= n; ++i) {
         if (values[i] < 0 && radii[i] < std::abs(result.beta) * (1 - 1e-9)) {
-          FormCheckFinding f;
-          f.kind = FormCheckFinding::Kind::nearer_failure;
-          f.axis = ray.first;
-          f.sign = ray.second;
-          f.radius = radii[i];
-          f.g = values[i];
-          check.findings.push_back(f);
+          add_finding(FormCheckFinding::Kind::nearer_failure, ray, radii[i], values[i]);
           break;
         }
       }
@@ -409,15 +408,10 @@ FormCheck check_form(int d, const LimitStateFunction& g, const Evaluator& evalua
       smooth = !(dmax > noise_floor) || fall >= options.smooth_ratio;
     }
     if (smooth || failed) continue;
-    FormCheckFinding f;
-    f.kind = FormCheckFinding::Kind::slope_jump;
-    f.axis = ray.first;
-    f.sign = ray.second;
-    f.radius = radii[at];
-    f.g = values[at];
+    FormCheckFinding& f =
+        add_finding(FormCheckFinding::Kind::slope_jump, ray, radii[at], values[at]);
     f.second_difference = dmax;
     f.fall_ratio = fall;
-    check.findings.push_back(f);
   }
   return check;
 }
