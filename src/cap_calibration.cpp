@@ -31,6 +31,11 @@ double outside(double x, double lo, double hi) {
 
 }  // namespace
 
+double calibrated_threshold_J(double cap_energy_35_J) {
+  if (std::isnan(cap_energy_35_J)) throw NumericalError("the cap energy at 35 m/s is NaN");
+  return std::max(0.0, cap_energy_35_J);
+}
+
 double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double V) {
   if (!(V > 0)) throw std::invalid_argument("massless_face_ceiling_speed_mps: V must be > 0");
   const double b_rho = law.inertial_B * law.density_kg_m3, c = law.linear_Pa_s_per_m;
@@ -173,7 +178,7 @@ struct CalibrationProblem {
     imitator.cap->energy_threshold_J = 0;
     const TrajectoryResult r =
         PenetrationModel(imitator, *law).solve({35, options->checks.angle_deg});
-    imitator.cap->energy_threshold_J = r.cap->energy_J;
+    imitator.cap->energy_threshold_J = calibrated_threshold_J(r.cap->energy_J);
     return imitator;
   }
 };

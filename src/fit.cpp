@@ -136,7 +136,10 @@ std::string constants_text(const std::vector<FreeConstant>& constants,
 }
 
 /// The objective as NLopt sees it (scaled x), counting calls and keeping the best point;
-/// a NumericalError is kept and NLopt stopped, to be rethrown by the caller.
+/// a NumericalError or std::invalid_argument from the objective is kept and NLopt stopped,
+/// to be rethrown by the caller with the constants it was thrown at. (Left to NLopt's C++
+/// wrapper, an invalid_argument from the objective comes back as NLopt's own "nlopt invalid
+/// argument", indistinguishable from a bad set-up: the S2-S6 cap fit with seeds 6 and 7.)
 struct ScaledObjective {
   ScaledObjective(const std::vector<FreeConstant>& c, const Objective& f)
       : constants(&c), objective(&f) {}
@@ -165,6 +168,10 @@ struct ScaledObjective {
       self->error = std::current_exception();
       self->error_at = constants_text(*self->constants, values);
       throw nlopt::forced_stop();
+    } catch (const std::invalid_argument&) {
+      self->error = std::current_exception();
+      self->error_at = constants_text(*self->constants, values);
+      throw nlopt::forced_stop();
     }
     // A non-finite objective is a model failure too: never optimised over silently.
     if (!std::isfinite(value)) {
@@ -185,6 +192,9 @@ struct ScaledObjective {
       std::rethrow_exception(error);
     } catch (const NumericalError& e) {
       throw NumericalError(fmt::format("{} (in the fit objective at {})", e.what(), error_at));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(
+          fmt::format("the fit objective rejected its constants at {}: {}", error_at, e.what()));
     }
   }
 };

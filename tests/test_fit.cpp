@@ -218,6 +218,35 @@ TEST(FitCore, AModelFailureInsideTheObjectiveIsRethrownWithTheConstants) {
   }
 }
 
+// An objective that rejects a candidate with std::invalid_argument (a model input check) is
+// reported as such, with the constants, for a global and a local stage. Left to NLopt's C++
+// wrapper it came back as NLopt's own "nlopt invalid argument" and was reported as "NLopt
+// rejected the fit setup" (the S2-S6 cap fit with seeds 6 and 7, whose objective built a cap
+// with a negative threshold).
+TEST(FitCore, AnInputCheckInsideTheObjectiveIsRethrownWithTheConstantsNotAsASetupError) {
+  const std::vector<FreeConstant> constants{{"k", 1.0, 0.0, 10.0}};
+  const Objective objective = [](const std::vector<double>& v) {
+    if (v[0] > 2.0) throw std::invalid_argument("cap: energy threshold must be >= 0");
+    return (v[0] - 5) * (v[0] - 5);
+  };
+  for (const GlobalMethod global : {GlobalMethod::crs2_lm, GlobalMethod::none}) {
+    OptimizerOptions options;
+    options.global = global;
+    options.global_evaluations = global == GlobalMethod::none ? 0 : 50;
+    options.local_evaluations = 50;
+    try {
+      minimize(constants, objective, options);
+      ADD_FAILURE() << "expected std::invalid_argument with " << to_string(global);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("the fit objective rejected its constants at k = "), std::string::npos)
+          << what;
+      EXPECT_NE(what.find("cap: energy threshold must be >= 0"), std::string::npos) << what;
+      EXPECT_EQ(what.find("NLopt rejected the fit setup"), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(FitCore, ANonFinitePredictionIsAFailureNotANumber) {
   const std::vector<double> x = grid(10, 0, 1);
   LeastSquaresProblem p = decay_problem(x, std::vector<double>(10, 1.0), 1.0);

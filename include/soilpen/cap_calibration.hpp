@@ -61,6 +61,14 @@ double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& 
 StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
                                   const StudyCheckOptions& options = {});
 
+/// The calibration's threshold from the cap energy at 35 m/s (S5's "on the limit"): that
+/// energy, but never below 0. Why: the cap energy is an integrated ODE state, and a cap that
+/// just fails to crush at 35 m/s ends a few 1e-12 J below 0 (within the solver's energy
+/// tolerance, 1e-9 of the impact energy); taken as it is, the threshold would be negative,
+/// an invalid cap (CapSpec::invalid_reason), and the fit stopped there (the S2-S6 fit with
+/// seeds 6 and 7: -6.5e-12 J and -5.3e-12 J). NaN is a NumericalError.
+double calibrated_threshold_J(double cap_energy_35_J);
+
 struct CapCalibrationOptions {
   StudyCheckOptions checks;
   std::uint32_t seed = 20261213;  ///< nlopt::srand seed of the global stage (GN_CRS2_LM)

@@ -1,0 +1,81 @@
+// Tests of the cap calibration itself (calibrate_cap, cap_calibration.hpp): the threshold it
+// derives from the cap energy at 35 m/s is never negative, also for a cap that just fails to
+// crush there (the S2-S6 fit with seeds 6 and 7 stopped on such a cap).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "soilpen/cap_calibration.hpp"
+#include "soilpen/io.hpp"
+#include "soilpen/soil_law.hpp"
+#include "soilpen/trajectory.hpp"
+
+namespace {
+
+using namespace soilpen;  // NOLINT(google-build-using-namespace)
+
+const ResistanceLaw& default_law() {
+  static const ResistanceLaw law =
+      derive_soil_law(read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml")).law;
+  return law;
+}
+
+/// trainer_assumed_cap.toml with the cap the seed-6 S2-S6 fit stopped at (`soilpen fit cap
+/// --imitator data/imitators/trainer_assumed_cap.toml --s1-weight 0.001 --interior-margins
+/// --seed 6` before the fix; printed to 8 digits), with collapse coefficient k. The zones
+/// share the face's diameter, as in the calibration's candidates.
+Imitator seed6_cap(double k) {
+  Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer_assumed_cap.toml");
+  CapSpec& cap = *imitator.cap;
+  cap.collapse_coefficient = k;
+  cap.face_diameter_m = 70.805425e-3;
+  const double stroke_mm[3] = {1.2506815, 0.44803741, 0.93803406};
+  const double thickness_mm[3] = {1.3536455, 1.6696052, 2.0};
+  for (int i = 0; i < 3; ++i) {
+    cap.zones[i].stroke_m = stroke_mm[i] * 1e-3;
+    cap.zones[i].thickness_m = thickness_mm[i] * 1e-3;
+    cap.zones[i].diameter_m = cap.face_diameter_m;
+  }
+  cap.energy_threshold_J = 0;
+  return imitator;
+}
+
+TEST(CapCalibrationThreshold, IsTheCapEnergyAt35ButNeverBelowZero) {
+  EXPECT_EQ(calibrated_threshold_J(4.5), 4.5);
+  EXPECT_EQ(calibrated_threshold_J(0.0), 0.0);
+  EXPECT_EQ(calibrated_threshold_J(-6.5e-12), 0.0);
+  EXPECT_THROW(calibrated_threshold_J(std::nan("")), NumericalError);
+}
+
+// Caps around the one the seed-6 fit stopped at, k within +-0.1 %: the crush onset at 35
+// m/s. The raw cap energy at 35 m/s goes from 3.6e-10 J through a few 1e-12 J below 0 (8
+// of the 21, measured; the ODE state's round-off, within its tolerance of 1e-9 of the
+// impact energy) to 0 as k rises, yet a calibration started there (one
+// evaluation: the start point) runs, and its threshold is max(0, raw energy). Before the fix
+// the negative threshold made the cap invalid inside the objective and the fit stopped with
+// "NLopt rejected the fit setup: nlopt invalid argument".
+TEST(CapCalibrationThreshold, ACapThatJustFailsToCrushAt35CalibratesWithAThresholdOfZero) {
+  CapCalibrationOptions options;
+  options.global_evaluations = 1;  // CRS2 evaluates its start point first
+  options.local_evaluations = 0;
+  options.s1_weight = 0.001;
+  options.interior_margins = true;
+  int negative = 0;
+  for (int i = 0; i <= 20; ++i) {
+    const double k = 3.7534174 * (0.999 + 0.0001 * i);
+    const Imitator imitator = seed6_cap(k);
+    const double raw = PenetrationModel(imitator, default_law()).solve({35, 80}).cap->energy_J;
+    EXPECT_LT(raw, 1e-6) << "k = " << k << ": the cap crushes at 35 m/s; the onset moved";
+    if (raw < 0) ++negative;
+    CapCalibration cal;
+    ASSERT_NO_THROW(cal = calibrate_cap(imitator, default_law(), options)) << "k = " << k;
+    EXPECT_EQ(cal.cap.energy_threshold_J, std::max(0.0, raw)) << "k = " << k;
+    EXPECT_TRUE(cal.cap.valid()) << "k = " << k;
+    EXPECT_EQ(cal.evaluations, 1);
+  }
+  // The scan holds the round-off case the fix is for.
+  EXPECT_GT(negative, 0) << "no cap of the scan ends below 0 J at 35 m/s";
+}
+
+}  // namespace
