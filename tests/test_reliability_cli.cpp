@@ -106,26 +106,46 @@ TEST(ReliabilityCli, EvidenceFiguresOfTheHundredOfHundredRecord) {
 }
 
 TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
-  // At 45 m/s FORM converges to beta = 7.29 on a smooth stretch of g while crude MC finds
-  // P_f = 0.0045 behind a kink (README): the check finds the kink along -law_linear_scale
-  // and FORM's numbers stay those of form().
+  // At 45 m/s HL-RF converges to a local design point, beta = 7.29, on a smooth stretch of
+  // g while crude MC finds P_f ~ 5e-3 behind a kink (README): the design-point search finds
+  // a failure point far nearer (beta ~ 2.2, HL-RF's result kept under form_local, with a
+  // warning), and the check finds the kink on the ray to it.
   const std::string spec =
       (fs::path(SOILPEN_SOURCE_DIR) / "data/uncertainty/trainer_45mps.toml").string();
   const test::CliRun run = run_cli(
       {"reliability", "--spec", spec, "--method", "form", "--threads", "2", "--format", "json"});
   ASSERT_EQ(run.status, 0) << describe(run);
   const json j = json::parse(run.out);
-  EXPECT_NEAR(j["beta"].get<double>(), 7.29, 0.01);
+  EXPECT_NEAR(j["form_local"]["beta"].get<double>(), 7.29, 0.01);
+  EXPECT_TRUE(j["design_point_search"]["moved"].get<bool>());
+  const double beta = j["beta"].get<double>();
+  EXPECT_LT(beta, 3.44);  // the nearest of the failing MC samples of the README
+  EXPECT_GT(beta, 1.0);
+  EXPECT_LE(j["g_at_design_point_J"].get<double>(), 0);
+  EXPECT_NEAR(j["p_failure"].get<double>(), 0.5 * std::erfc(beta / std::sqrt(2.0)), 1e-12);
   EXPECT_FALSE(j["form_check"]["smooth"].get<bool>());
-  ASSERT_FALSE(j["warnings"].empty());
-  EXPECT_NE(j["warnings"][0].get<std::string>().find("not reliable"), std::string::npos);
-  bool rate_term = false;
+  ASSERT_GE(j["warnings"].size(), 2u);
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("local design point"), std::string::npos);
+  EXPECT_NE(j["warnings"][1].get<std::string>().find("not reliable"), std::string::npos);
+  // The ray from the median to the searched design point crosses the kink (g ~ 5.5 J) before
+  // g falls off the cliff to 0.
+  bool on_ray = false;
   for (const json& f : j["form_check"]["findings"])
-    rate_term |= f["kind"] == "slope_jump" && f["ray"] == "law_linear_scale" && f["sign"] == -1;
-  EXPECT_TRUE(rate_term) << j["form_check"].dump();
-  // FORM's calls (2d + 1 per gradient) plus the check's.
+    on_ray |= f["kind"] == "slope_jump" && f["ray"] == "design_point" &&
+              f["radius_u"].get<double>() < beta && f["g_J"].get<double>() > 1;
+  EXPECT_TRUE(on_ray) << j["form_check"].dump();
+  // FORM's calls (2d + 1 per gradient) plus the search's and the check's.
   EXPECT_GT(j["model_calls"].get<std::uint64_t>(),
-            j["form_check"]["model_calls"].get<std::uint64_t>() + 23);
+            j["form_check"]["model_calls"].get<std::uint64_t>() +
+                j["design_point_search"]["model_calls"].get<std::uint64_t>() + 23);
+  // --local-form: HL-RF's point alone, as before the search.
+  const test::CliRun local = run_cli({"reliability", "--spec", spec, "--method", "form",
+                                      "--local-form", "--threads", "2", "--format", "json"});
+  ASSERT_EQ(local.status, 0) << describe(local);
+  const json l = json::parse(local.out);
+  EXPECT_NEAR(l["beta"].get<double>(), 7.29, 0.01);
+  EXPECT_FALSE(l.contains("design_point_search"));
+  EXPECT_FALSE(l.contains("form_local"));
 }
 
 TEST(ReliabilityCli, BadSpecsAndOptionsExitTwoNamingFileAndKey) {

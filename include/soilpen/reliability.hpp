@@ -223,6 +223,61 @@ struct FormCheck {
 FormCheck check_form(int dimension, const LimitStateFunction& g, const Evaluator& evaluator,
                      const FormResult& result, const FormCheckOptions& options = {});
 
+/// A search for the nearest failure point beyond HL-RF's reach. HL-RF follows the gradient
+/// from the median and converges to a *local* design point; where g has kinks (the cap's
+/// limit state: a zone's crush starting or stopping) a failure region nearer to the origin
+/// can lie behind a kink that the gradient at the median does not see (README, 45 m/s).
+/// The search, in the spirit of directional simulation (Bjerager 1988, J. Eng. Mech.
+/// 114:1285) used for optimisation rather than integration:
+///  1. scan: unit directions -- the ray to the local u*, +-e_k, and
+///     `directions_per_dimension` x d uniform on the sphere (normalised Philox normals,
+///     stream 6, key `seed`) -- are probed at `radii` equal radii up to r_max =
+///     min(|beta_local|, max_radius) (max_radius when HL-RF did not converge); the scan stops
+///     at the first radius where some direction fails (g < 0);
+///  2. bracket: each failing direction's radius is bisected `bisections` times between the
+///     last safe radius and the failing one;
+///  3. polish: from the nearest bracketed failure point, NLopt's COBYLA (derivative-free, so
+///     indifferent to kinks) minimises |u|^2/2 subject to g(u) <= 0, budget
+///     `polish_evaluations_per_dimension` x d; the nearest point with g <= 0 it evaluates is
+///     kept.
+/// When a failure point nearer than |beta_local| - `move_tolerance` is found the result is
+/// that point: beta = |u*|, P = Phi(-beta), alpha = u*/beta (the direction to it: at a kink
+/// the gradient is not defined; at a smooth design point the two agree). Otherwise the
+/// local result is returned unchanged. No search when g(0) <= 0 (the median already fails).
+/// Every batch goes through the Evaluator in index order: bit-identical for any number of
+/// threads or ranks. A probe whose solve fails is listed and its direction dropped (the
+/// polish stops at such a point, keeping its best): it is not taken as a failure point.
+/// A search, not a proof: a failure region no direction meets before r_max is missed.
+struct DesignPointSearchOptions {
+  std::uint64_t seed = 1;
+  int directions_per_dimension = 20;
+  int radii = 16;
+  int bisections = 12;
+  int polish_evaluations_per_dimension = 40;
+  double polish_tolerance_u = 1e-5;  ///< COBYLA's absolute tolerance on u
+  double move_tolerance = 1e-3;      ///< in u
+  double max_radius = 8;
+  bool valid() const;
+};
+
+struct DesignPointSearch {
+  FormResult result;  ///< the nearest failure point found, or the local result unchanged
+  bool moved = false;
+  int directions = 0;
+  int failing_directions = 0;       ///< directions failing at the first failing scan radius
+  double first_failing_radius = 0;  ///< that radius (0: no direction failed)
+  double scan_radius = 0;           ///< r_max
+  std::string polish_status;        ///< NLopt's result, empty when no polish ran
+  std::uint64_t model_calls = 0;
+  std::vector<SolverFailure> solver_failures;
+};
+
+/// See DesignPointSearchOptions. Throws std::invalid_argument for invalid options or a
+/// `local` of another dimension.
+DesignPointSearch search_design_point(int dimension, const LimitStateFunction& g,
+                                      const Evaluator& evaluator, const FormResult& local,
+                                      const DesignPointSearchOptions& options = {});
+
 // ---- importance sampling ---------------------------------------------------------------
 
 struct ImportanceOptions {

@@ -243,6 +243,9 @@ int main(int argc, char** argv) {
       ->add_option("--prior-weight", rel_args.prior_weight,
                    "Pseudo-trials n0 of the model in the evidence prior")
       ->capture_default_str();
+  reliability->add_flag(
+      "--local-form", rel_args.local_form,
+      "form, is: keep HL-RF's (local) design point; no search for a nearer failure point");
   reliability
       ->add_option("--checkpoint", rel_args.checkpoint,
                    "mc/is: save the tallies here after each batch; resume from it")

@@ -309,10 +309,12 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   j["spec"] = spec_file;
   j["spec_name"] = spec.name;
   double p_failure = 0;
-  const json identity = {{"method", method},
-                         {"spec_sha256", sha256_file(spec_file)},
-                         {"seed", args.seed},
-                         {"dimension", d}};
+  json identity = {{"method", method},
+                   {"spec_sha256", sha256_file(spec_file)},
+                   {"seed", args.seed},
+                   {"dimension", d}};
+  // Importance sampling is centred on the design point, which --local-form changes.
+  if (method == "is") identity["local_form"] = args.local_form;
 
   if (method == "mc") {
     MonteCarloOptions o;
@@ -334,7 +336,17 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     j["solver_failure_count"] = r.state.solver_failures.size();
     j["solver_failures"] = failures_json(model, r.state.solver_failures);
   } else if (method == "form" || method == "is") {
-    const FormResult f = form(d, g, *evaluator);
+    // HL-RF's local design point, then (unless --local-form) the search for a nearer failure
+    // point behind a kink (reliability.hpp); f is the nearest found.
+    const FormResult local = form(d, g, *evaluator);
+    DesignPointSearch search;
+    search.result = local;
+    if (!args.local_form) {
+      DesignPointSearchOptions so;
+      so.seed = args.seed;
+      search = search_design_point(d, g, *evaluator, local, so);
+    }
+    const FormResult& f = search.result;
     json design = named_values(model, f.design_point), importance = json::object(),
          alpha = json::object();
     for (int k = 0; k < d; ++k) {
@@ -359,7 +371,39 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     j["design_point_u"] = f.design_point;
     j["importance"] = importance;
     j["alpha"] = alpha;
-    std::uint64_t calls = f.model_calls;
+    std::uint64_t calls = f.model_calls + search.model_calls;
+    json search_warnings = json::array();
+    if (!args.local_form) {
+      j["design_point_search"] = {
+          {"moved", search.moved},
+          {"directions", search.directions},
+          {"scan_radius_u", search.scan_radius},
+          {"failing_directions", search.failing_directions},
+          {"first_failing_radius_u", search.first_failing_radius},
+          {"polish_status", search.polish_status},
+          {"model_calls", search.model_calls},
+          {"solver_failure_count", search.solver_failures.size()},
+          {"solver_failures", failures_json(model, search.solver_failures)}};
+      if (search.moved) {
+        j["form_local"] = {{"beta", local.beta},
+                           {"p_failure", local.p_failure},
+                           {"converged", local.converged},
+                           {"iterations", local.iterations},
+                           {"g_at_design_point_J", local.g_at_design_point},
+                           {"design_point", named_values(model, local.design_point)},
+                           {"design_point_u", local.design_point}};
+        search_warnings.push_back(fmt::format(
+            "HL-RF converged to a local design point (beta = {:.4g}); the search over {} "
+            "directions found a failure point at |u| = {:.4g} (g = {:.4g} J): beta, the design "
+            "point and importance (u*/beta) are that point's, HL-RF's are under form_local",
+            local.beta, search.directions, f.beta, f.g_at_design_point));
+      }
+      if (!search.solver_failures.empty())
+        search_warnings.push_back(fmt::format(
+            "{} solves of the design-point search failed (listed under design_point_search); "
+            "their directions were not searched further",
+            search.solver_failures.size()));
+    }
     if (method == "form") {
       // FORM assumes a smooth g whose nearest failure point is u*: probe that (the default
       // cap's limit state has kinks where a zone's crush starts or stops).
@@ -370,7 +414,7 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
                           : fmt::format("the {}{} axis", x.sign < 0 ? "-" : "+",
                                         to_string(spec.inputs[x.axis].name));
       };
-      json findings = json::array(), warnings = json::array();
+      json findings = json::array(), warnings = search_warnings;
       for (const FormCheckFinding& x : check.findings) {
         const char* kind = x.kind == FormCheckFinding::Kind::slope_jump       ? "slope_jump"
                            : x.kind == FormCheckFinding::Kind::nearer_failure ? "nearer_failure"
@@ -405,6 +449,8 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
       j["form_check"] = {
           {"smooth", check.smooth()}, {"model_calls", check.model_calls}, {"findings", findings}};
       j["warnings"] = warnings;
+    } else {
+      j["warnings"] = search_warnings;
     }
     std::vector<SolverFailure> failures;
     if (method == "is") {

@@ -19,6 +19,7 @@ struct ReliabilityArgs {
   double prior_weight = 10;     ///< n0 pseudo-trials of the model in the prior
   std::string format = "text";  ///< text | json
   std::string checkpoint;       ///< mc, is: save/resume the tallies here
+  bool local_form = false;      ///< form, is: HL-RF's design point only, no search beyond it
 };
 
 /// Runs the method; under mpirun (a build with SOILPEN_WITH_MPI) the samples are split
