@@ -58,8 +58,11 @@ if(SOILPEN_BUILD_TESTS)
     SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
   target_link_libraries(soilpen_tests PRIVATE soilpen_core GTest::gtest GTest::gtest_main)
   add_dependencies(soilpen_tests soilpen)
+  # The law cache of the tests (and of the CLI runs they spawn) goes into the build tree,
+  # not the user's ~/.cache.
+  set(SOILPEN_TEST_ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/test-cache")
   gtest_discover_tests(soilpen_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SOILPEN_TEST_ENVIRONMENT}")
   # The hidden-effect suite of `diagnose` (tests/hidden): minutes, not seconds, so it carries
   # the label `long` (`ctest -LE long` skips it; the sanitizer pass of tools/check does).
   file(GLOB SOILPEN_HIDDEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/hidden/*.cpp)
@@ -68,7 +71,8 @@ if(SOILPEN_BUILD_TESTS)
     target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS})
     target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core GTest::gtest GTest::gtest_main)
     gtest_discover_tests(soilpen_hidden_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                         DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 900)
+                         DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 900
+                                                         ENVIRONMENT "${SOILPEN_TEST_ENVIRONMENT}")
   endif()
 endif()
 

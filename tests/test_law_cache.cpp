@@ -149,6 +149,9 @@ TEST(LawCache, UnwritableFolderStillDerives) {
 
 TEST(LawCache, SimulateOutputIsTheSameFromTheCache) {
   const soilpen::test::TempDir dir;
+  // The cache directory the test process was given (CMake points it into the build tree).
+  const char* given = std::getenv("XDG_CACHE_HOME");
+  const std::string previous = given ? given : "";
   ASSERT_EQ(setenv("XDG_CACHE_HOME", dir.path().c_str(), 1), 0);
   const std::vector<std::string> args{"simulate", "--velocity", "45",  "--angle",
                                       "80",       "--format",   "json"};
@@ -161,7 +164,10 @@ TEST(LawCache, SimulateOutputIsTheSameFromTheCache) {
   ASSERT_EQ(setenv("SOILPEN_LAW_CACHE", "off", 1), 0);
   const auto uncached = soilpen::test::run_cli(args);
   unsetenv("SOILPEN_LAW_CACHE");
-  unsetenv("XDG_CACHE_HOME");
+  if (given)
+    setenv("XDG_CACHE_HOME", previous.c_str(), 1);
+  else
+    unsetenv("XDG_CACHE_HOME");
   ASSERT_EQ(uncached.status, 0) << soilpen::test::describe(uncached);
   EXPECT_EQ(first.out, uncached.out);
 }
