@@ -199,9 +199,15 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   result.impact_angle_deg = impact.angle_deg;
   result.impact_energy_J = 0.5 * mass * impact.velocity_mps * impact.velocity_mps;
 
-  // Cap mode, changed only at roots (so the right-hand side is smooth between them).
-  bool bottomed = false;
-  auto cap_zone = [&](double crush) { return bottomed ? 3 : cap->law.zone_at(crush); };
+  // Cap mode: the zone being crushed (3: bottomed out), changed only at the zone-end roots,
+  // so that the right-hand side is smooth between them. A trial step of the integrator that
+  // carries the crush a little past the zone's end still sees this zone's (smooth) law;
+  // taking the zone from the crush instead put the next zone's jump in the load inside the
+  // step, and CVODE, which checks roots only after a successful step, cut its step by its
+  // error test failures down to ~1e-13 s before it could cross the end (19 of the 86 steps
+  // at 45 m/s went there).
+  int zone_mode = 0;
+  auto cap_zone = [&](double) { return zone_mode; };
   double last_crush_rate = 0;  // Newton's first guess for the next crush rate
   auto cap_forces = [&](const double* y) {
     CapForces f;
@@ -466,13 +472,17 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
           for (int i = 0; i < 3; ++i)
             if (step.root_direction[2 + i] > 0)
               y_end[kCrush] = std::max(y_end[kCrush], cap->law.zone_end_m(i) * (1 + 1e-14));
-          if (step.root_direction[4] > 0) {
-            bottomed = true;
-            y_end[kCrush] = cap->stroke;
-          }
-          // Crushing ends when the soil force on the face falls below the zone's static load,
-          // or when the cap bottoms out: the body's travel then is where the cap was done.
-          if (step.root_direction[5] < 0 || step.root_direction[4] > 0)
+          if (step.root_direction[4] > 0) y_end[kCrush] = cap->stroke;
+          const int previous_zone = zone_mode;
+          zone_mode =
+              std::max(zone_mode, step.root_direction[4] > 0 ? 3 : cap->law.zone_at(y_end[kCrush]));
+          // Crushing ends when the soil force on the face falls below the zone's static load
+          // (inside a zone, or at the end of one because the next is stronger), or when the
+          // cap bottoms out: the body's travel then is where the cap was done.
+          const bool stops_at_zone_end = zone_mode != previous_zone && zone_mode < 3 &&
+                                         cap->face_area * law_.normal_stress(y_end[kSpeed]) <=
+                                             cap->law.static_resistance_zone(zone_mode);
+          if (step.root_direction[5] < 0 || step.root_direction[4] > 0 || stops_at_zone_end)
             cap_result.crush_complete_at_depth_m = (y_end[kPath] + y_end[kCrush]) * sin_angle;
         }
         if (try_closed_form_tail(t, y_end, step.root_direction[1] > 0,
