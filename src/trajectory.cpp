@@ -24,7 +24,8 @@ bool TrajectoryOptions::valid() const {
   return std::isfinite(stop_velocity_mps) && stop_velocity_mps >= 0 && std::isfinite(t_max_s) &&
          t_max_s > 0 && std::isfinite(gravity_mps2) && gravity_mps2 >= 0 && rel_tol > 0 &&
          rel_tol <= 1e-4 && max_steps > 0 && std::isfinite(sample_rate_hz) &&
-         sample_rate_hz >= 10 * filter.cfc && filter.valid();
+         sample_rate_hz >= 10 * filter.cfc && filter.valid() &&
+         !(stop_when_cap_settled && record_history);
 }
 
 const char* to_string(StopReason reason) {
@@ -35,6 +36,8 @@ const char* to_string(StopReason reason) {
       return "at_rest";
     case StopReason::t_max:
       return "t_max";
+    case StopReason::cap_settled:
+      return "cap_settled";
   }
   return "unknown";
 }
@@ -322,7 +325,11 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     path_samples.push_back(y[kPath]);
     speed_samples.push_back(y[kSpeed]);
     if (cap) {
+      // Sampling leaves Newton's first guess of the right-hand side alone, so that the
+      // integration does not depend on the samples taken (stop_when_cap_settled takes none).
+      const double guess = last_crush_rate;
       const CapForces f = cap_forces(y);
+      last_crush_rate = guess;
       force_samples.push_back(f.face + f.body);
       face_samples.push_back(f.face);
       crush_samples.push_back(y[kCrush]);
@@ -346,6 +353,32 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   bool off_grid_stop_sample = false;
   double y_end[5] = {y0[0], y0[1], y0[2], y0[3], y0[4]};
   StopReason reason = StopReason::t_max;
+
+  // The cap's settling point (TrajectoryOptions::stop_when_cap_settled): the first step end
+  // from which the cap provably can no longer crush (the proof is in trajectory.hpp). Its
+  // crush and energy are the cap's final values in the full solve too, so that both report
+  // them bit-identically (the state there is constant to round-off from then on anyway).
+  const bool stop_when_settled = cap && options.stop_when_cap_settled;
+  bool cap_settled = false;
+  double settled_crush = 0, settled_energy = 0;
+  auto check_cap_settled = [&](const double* y) {
+    if (!cap || cap_settled) return false;
+    const int zone = cap_zone(y[kCrush]);
+    if (zone < 3 &&
+        cap->face_area * law_.normal_stress(y[kSpeed]) > cap->law.static_resistance_zone(zone))
+      return false;  // still crushing
+    // The least force of every later state: the stop velocity (its limit v -> 0+ for a stop
+    // at rest), the nose wetted as now; the cap does not crush at that speed either.
+    double y_low[5];
+    std::copy(y, y + n, y_low);
+    y_low[kSpeed] = std::max(v_stop, std::numeric_limits<double>::min());
+    const CapForces low = cap_forces(y_low);
+    if (!(low.face + low.body > mass * drive)) return false;
+    cap_settled = true;
+    settled_crush = y[kCrush];
+    settled_energy = y[kCapEnergy];
+    return true;
+  };
 
   // The closed-form tail (QuadraticTail): from a state where the nose is fully embedded and
   // a cap no longer crushes, the force is c0 + c1 v + c2 v^2 with the coefficients below
@@ -426,6 +459,8 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
 
   if (impact.velocity_mps <= v_stop) {
     reason = StopReason::stop_velocity;
+  } else if (check_cap_settled(y0) && stop_when_settled) {
+    reason = StopReason::cap_settled;  // the face force never reaches the first zone's load
   } else {
     long steps = 0;
     // A flat nose without a cap is fully embedded at once: the whole run in closed form.
@@ -438,7 +473,8 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
       const auto step = solver.step(options.t_max_s);
       // Samples inside (t, step.t] from the integrator's interpolant.
       double ys[5];
-      for (double ts = dt * static_cast<double>(t_samples.size()); ts <= step.t; ts += dt) {
+      for (double ts = dt * static_cast<double>(t_samples.size());
+           !stop_when_settled && ts <= step.t; ts += dt) {
         solver.interpolate(ts, ys);
         record(ts, ys);
         if (cap) note_face_peak(ts, ys[kPath], face_samples.back());
@@ -485,6 +521,11 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
           if (step.root_direction[5] < 0 || step.root_direction[4] > 0 || stops_at_zone_end)
             cap_result.crush_complete_at_depth_m = (y_end[kPath] + y_end[kCrush]) * sin_angle;
         }
+        if (check_cap_settled(y_end) && stop_when_settled) {
+          reason = StopReason::cap_settled;
+          done = tail_done = true;  // y_end is the final state (as after the tail)
+          break;
+        }
         if (try_closed_form_tail(t, y_end, step.root_direction[1] > 0,
                                  cap && step.root_direction[5] < 0)) {
           done = tail_done = true;
@@ -495,13 +536,16 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
         detail::OdeOptions restart = ode;
         restart.initial_step = 0.5 * solver.last_step();
         solver.reset(t, y_end, rhs, roots, restart);
+      } else if (check_cap_settled(y) && stop_when_settled) {
+        reason = StopReason::cap_settled;
+        done = true;
       }
     }
     if (!tail_done) std::copy(solver.state(), solver.state() + n, y_end);
     result.steps = steps;
     // The last sample: the stop itself, unless it falls on the sampling grid.
     if (reason == StopReason::at_rest) y_end[kSpeed] = 0;  // the root, not its round-off
-    if (t > t_samples.back() + 1e-6 * dt) {
+    if (!stop_when_settled && t > t_samples.back() + 1e-6 * dt) {
       record(t, y_end);
       // At rest the soil still holds the body with its static strength: the force's limit
       // as v -> 0+, not the zero of v = 0 exactly.
@@ -516,6 +560,8 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   }
 
   const double crush_end = cap ? y_end[kCrush] : 0.0;
+  // The cap's final values: from its settling point when there was one.
+  const double cap_crush = cap_settled ? settled_crush : crush_end;
   if (cap && cap_forces(y_end).crush_rate > 0)  // still crushing when the run ended
     cap_result.crush_complete_at_depth_m = (y_end[kPath] + crush_end) * sin_angle;
   result.time_s = t;
@@ -538,24 +584,26 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     return cfc_filter(std::vector<double>(samples.begin(), samples.begin() + uniform_count), dt,
                       options.filter);
   };
-  const std::vector<double> filtered = filter_uniform(force_samples);
+  const std::vector<double> filtered =
+      stop_when_settled ? std::vector<double>{} : filter_uniform(force_samples);
   for (double f : force_samples) peak = std::max(peak, f);
   result.peak_force_N = peak;
   result.peak_force_filtered_N =
       filtered.empty() ? 0.0 : *std::max_element(filtered.begin(), filtered.end());
   std::vector<double> face_filtered;
   if (cap) {
-    face_filtered = filter_uniform(face_samples);
+    if (!stop_when_settled) face_filtered = filter_uniform(face_samples);
     const CapSpec& spec = cap->law.spec();
-    cap_result.energy_J = cap_energy;
-    cap_result.energy_fraction = cap_energy / result.impact_energy_J;
-    cap_result.crush_m = crush_end;
-    cap_result.stud_displacement_m = crush_end;
-    cap_result.criterion_energy_J = cap_energy;
+    const double energy = cap_settled ? settled_energy : cap_energy;
+    cap_result.energy_J = energy;
+    cap_result.energy_fraction = energy / result.impact_energy_J;
+    cap_result.crush_m = cap_crush;
+    cap_result.stud_displacement_m = cap_crush;
+    cap_result.criterion_energy_J = energy;
     cap_result.energy_threshold_J = spec.energy_threshold_J;
     cap_result.margin_J = cap_result.criterion_energy_J - cap_result.energy_threshold_J;
     cap_result.initiated = cap_result.margin_J >= 0 && (spec.stud_travel_threshold_m == 0 ||
-                                                        crush_end >= spec.stud_travel_threshold_m);
+                                                        cap_crush >= spec.stud_travel_threshold_m);
     result.cap = cap_result;
   }
   if (options.record_history) {

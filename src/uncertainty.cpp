@@ -419,6 +419,9 @@ CapLimitState::CapLimitState(const UncertaintySpec& spec, const Imitator& imitat
       nominal_model_(imitator_, law_) {
   options_.record_history = false;
   options_.use_cap = true;
+  // g reads the cap energy alone: end each solve where the cap has settled (bit-identical
+  // cap values, a fraction of the cost).
+  options_.stop_when_cap_settled = true;
   const CapSpec& cap = *imitator_.cap;
   nominal_[InputName::impact_velocity_mps] = spec_.nominal_impact.velocity_mps;
   nominal_[InputName::impact_angle_deg] = spec_.nominal_impact.angle_deg;

@@ -68,10 +68,25 @@ struct TrajectoryOptions {
   /// (used when c2 > 0 and the body decelerates there). false: CVODE integrates the whole
   /// run (the tests compare the two).
   bool closed_form_tail = true;
+  /// For limit states that read only the cap (the reliability's g = E_cap - threshold): end
+  /// the solve (StopReason::cap_settled) at the first step end where the cap provably can no
+  /// longer crush: it does not crush there (bottomed out, or the face force A_f sigma_n(v) is
+  /// at most the current zone's static load) and the soil force at the stop velocity with the
+  /// nose wetted as there, F(z, v_stop), exceeds the drive m g sin(theta). Every later force
+  /// is at least that (sigma_n grows with the speed, the wetted nose with the path, every
+  /// ring's load is >= 0), so the body only slows down from there, the face force never again
+  /// reaches the zone's load and E_cap, the crush and the stud are final. A full solve
+  /// reports its cap values from the same settling point, so these are bit-identical to it
+  /// (TrajectoryCapSettled tests it). The force sampling, the CFC filter and the history are
+  /// skipped: depth, path, time, work and the peak forces are those at the stop (the peaks
+  /// from the step ends only; peak_force_filtered_N is 0). No effect without a cap.
+  /// Not together with record_history.
+  bool stop_when_cap_settled = false;
   bool valid() const;
 };
 
-enum class StopReason { stop_velocity, at_rest, t_max };
+/// cap_settled: only with TrajectoryOptions::stop_when_cap_settled.
+enum class StopReason { stop_velocity, at_rest, t_max, cap_settled };
 const char* to_string(StopReason reason);
 
 struct TrajectorySample {
