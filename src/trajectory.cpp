@@ -531,10 +531,15 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
           done = tail_done = true;
           break;
         }
-        // A kink or a jump in the force law: restart the multistep history here, with the
-        // last step size as the first (the solution is as smooth on this side).
+        // A kink or a jump in the force law: restart the multistep history here. At a kink
+        // the last step size is a good first one (the solution is as smooth on this side):
+        // half of it. At a cap zone end, where the crush rate jumps, half the last step
+        // failed the order-1 error test down to ~1/500 of it; CVODE's own estimate
+        // (initial_step = 0) saves 6-8 % of the instructions of a cap solve there.
+        const bool zone_end = cap && (step.root_direction[2] > 0 || step.root_direction[3] > 0 ||
+                                      step.root_direction[4] > 0);
         detail::OdeOptions restart = ode;
-        restart.initial_step = 0.5 * solver.last_step();
+        restart.initial_step = zone_end ? 0.0 : 0.5 * solver.last_step();
         solver.reset(t, y_end, rhs, roots, restart);
       } else if (check_cap_settled(y) && stop_when_settled) {
         reason = StopReason::cap_settled;
