@@ -8,22 +8,32 @@
 // From full embedment on (the cap no longer crushing) the force is c0 + c1 v + c2 v^2 and
 // the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail), so
 // CVODE integrates only the entry (and the crush). Cost at 45 m/s, 80 deg (callgrind, the
-// default rel_tol 1e-9): rigid 55 steps, 0.64 M instructions per solve; with the cap 86 steps,
-// 1.30 M (before the lean vector operations of src/ode.cpp: 0.90 M and 1.84 M). On the 2-core
-// Xeon 2.0 GHz of the benchmarks the IPC is ~1, so that is ~320 / ~650 us per solve (the
-// README's Benchmarks has the tools/bench medians with the load they were measured at; an
-// earlier "105 / 240 us" here assumed a higher IPC and was wrong). The 50 / 100 us targets
-// are not met: most of it is inside CVODE, at ~13 k instructions per step (before the lean
-// vector operations) of per-step machinery for a 3-5 state system
-// (Nordsieck prediction, fixed-point corrector, error test, root check), and the step count
-// is set by CVODE's order and step-size ramp from the tip's first contact rather than by the
-// tolerance (43 steps even at rel_tol 1e-6). CVODE's Adams method against ARKODE's ERK at
+// default rel_tol 1e-9, per solve): rigid 55 steps, 0.60 M instructions; with the cap 54
+// steps, 0.78 M (35 / 57 m/s: 0.71 M / 0.64 M). Before session 5 the cap solve took 86 steps,
+// 1.26 M (1.84 M before the lean vector operations of src/ode.cpp): the cap zone was taken
+// from the crush inside the right-hand side, so a trial step across a zone end saw the next
+// zone's load jump and CVODE cut its step by error test failures to ~1e-13 s before it could
+// cross (19 steps at 45 m/s); the zone is now a mode changed at the zone-end roots only, and
+// a restart there takes CVODE's own first-step estimate. The reliability's limit state stops
+// where the cap has settled (TrajectoryOptions::stop_when_cap_settled): 0.43 M at 45 m/s, and
+// 0.475 M per sample of the default spec with the model set-up (was 1.194 M). On the 2-core
+// Xeon 2.0 GHz of the benchmarks the IPC is ~1-1.5 (the README's Benchmarks has the tools/bench
+// medians with the load they were measured at). The 50 / 100 us targets are not met: most of
+// it is inside CVODE, at ~9-11 k instructions per step of per-step machinery for a 3-5 state
+// system (Nordsieck prediction, fixed-point corrector, error test, root check). Tried and not
+// adopted: CVODE's maximum order 3, 5 or 8 instead of 12 (the same steps and instructions within
+// 1.5 % for the settled cap solves at 35/45/57 m/s: the crush phase stays at low order); a
+// fixed first step of 1e-9 or 1e-8 s instead of CVODE's estimate (8e-15 s with the cap, 7e-13 s
+// rigid) saves 3-5 % (arbitrary, and 1e-9 s costs the rigid run at 45 m/s 8 more steps). The
+// rigid step count is set by CVODE's order and
+// step-size ramp from the tip's first contact rather than by the tolerance (43 steps even at
+// rel_tol 1e-6). CVODE's Adams method against ARKODE's ERK at
 // equal accuracy: whole run before the closed-form tail, 117 vs 138 steps, 206 vs 405 us
 // (rel_tol 1e-8, Verner 8(5,6)); entry only with the cap, 1.55 M vs 2.65 M (Dormand-Prince
-// 5(4)) and 3.66 M (Verner) instructions (CVODE at rel_tol 1e-8). For the rigid nose alone
-// Dormand-Prince 5(4) took 0.61 M at rel_tol 1e-8 (depth within 1.2e-8 of the reference),
-// 24 % below CVODE at 1e-8 and 32 % below 1e-9: measured, not adopted (the cap solve, which bounds
-// the Monte Carlo, would not gain).
+// 5(4)) and 3.66 M (Verner) instructions (CVODE at rel_tol 1e-8; before the zone mode). For the
+// rigid nose alone Dormand-Prince 5(4) took 0.61 M at rel_tol 1e-8 (depth within 1.2e-8 of the
+// reference), 24 % below CVODE at 1e-8 and 32 % below 1e-9: measured, not adopted (the cap
+// solve, which bounds the Monte Carlo, would not gain).
 #pragma once
 
 #include <optional>
