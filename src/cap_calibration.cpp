@@ -218,21 +218,29 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
   optimizer.local_evaluations = options.local_evaluations;
   optimizer.local_xtol_rel = 1e-6;
   optimizer.stop_value = 0;
-  optimizer.seed = options.seed;
-  const OptimizationReport report = minimize(
-      constants,
-      [&](const std::vector<double>& values) {
-        const Imitator candidate = problem.imitator_for(values);
-        return weighted_violation(evaluate_study_checks(candidate, law, options.checks), options);
-      },
-      optimizer);
-  x = report.values;
+  const Objective objective = [&](const std::vector<double>& values) {
+    const Imitator candidate = problem.imitator_for(values);
+    return weighted_violation(evaluate_study_checks(candidate, law, options.checks), options);
+  };
+  OptimizationReport best_report;
+  for (int start = 0; start < options.starts; ++start) {
+    optimizer.seed = options.seed + static_cast<std::uint32_t>(start);
+    OptimizationReport report = minimize(constants, objective, optimizer);
+    out.evaluations += report.evaluations;
+    out.start_objectives.push_back(report.objective);
+    if (start == 0 || report.objective < best_report.objective) {
+      best_report = std::move(report);
+      out.best_seed = optimizer.seed;
+    }
+    if (best_report.objective <= 0) break;  // all six met: no start can do better
+  }
+  x = best_report.values;
   const Imitator best = problem.imitator_for(x);
   out.cap = *best.cap;
   out.checks = evaluate_study_checks(best, law, options.checks);
   out.objective = weighted_violation(out.checks, options);
-  out.evaluations = report.evaluations;
-  out.nlopt_result = report.local_result.empty() ? report.global_result : report.local_result;
+  out.nlopt_result =
+      best_report.local_result.empty() ? best_report.global_result : best_report.local_result;
   out.free_values = x;
   return out;
 }

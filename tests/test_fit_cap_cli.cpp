@@ -5,6 +5,7 @@
 // bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -196,6 +197,59 @@ TEST(FitCapCli, SameSeedSameFreeConstants) {
       << first.out;
 }
 
+// The calibration is reproducible: a reduced-budget rerun (2 starts of 60 + 20 evaluations)
+// reproduces its reference, tests/golden/cap_fit_reduced.json, written by the command in
+// its "command" key (run from the source folder). Tolerance 1e-9 relative on every free
+// constant, the objective and each start's objective: the fit is deterministic (the same
+// build gives the same bits), while a run whose search path diverged (any change of the
+// forward model's numerics, e.g. the derived law's B by 1e-6) ends elsewhere by 1e-2 or more
+// (fits/README.md). When this fails after an intended model change: regenerate the reference
+// with its command AND refit fits/cap_trainer.json (its long test, CapRecord.*, reruns it).
+TEST(FitCapCli, ReducedBudgetRerunReproducesItsReference) {
+  const fs::path source(SOILPEN_SOURCE_DIR);
+  const json reference =
+      parse(slurp(source / "tests" / "golden" / "cap_fit_reduced.json"), "cap_fit_reduced.json");
+  for (const char* input : {"soil", "imitator", "hydrostat"}) {
+    const json& in = reference["inputs"][input];
+    EXPECT_EQ(in["sha256"], soilpen::sha256_file(source / in["path"].get<std::string>()))
+        << input << " changed since the reference was written: regenerate it";
+  }
+  const TempDir dir;
+  const fs::path out = dir / "cap.json";
+  const CliRun run = run_cli(
+      {"fit", "cap", "--imitator", (source / "data/imitators/trainer_assumed_cap.toml").string(),
+       "--soil", (source / "data/soils/dry_loose_sand.toml").string(), "--global-evals", "60",
+       "--local-evals", "20", "--starts", "2", "--out", out.string(), "--format", "json"});
+  ASSERT_EQ(run.status, 0) << describe(run);
+  const json rerun = parse(slurp(out), out.string());
+  EXPECT_EQ(reference["command"],
+            "soilpen fit cap --imitator data/imitators/trainer_assumed_cap.toml --soil "
+            "data/soils/dry_loose_sand.toml --global-evals 60 --local-evals 20 --starts 2 --out "
+            "tests/golden/cap_fit_reduced.json");
+  const auto near = [](const json& a, const json& b) {
+    return std::abs(a.get<double>() - b.get<double>()) <= 1e-9 * std::abs(b.get<double>());
+  };
+  const json& ref_opt = reference["optimizer"];
+  const json& opt = rerun["optimizer"];
+  EXPECT_EQ(opt["best_seed"], ref_opt["best_seed"]);
+  EXPECT_EQ(opt["evaluations"], ref_opt["evaluations"]);
+  EXPECT_TRUE(near(opt["objective"], ref_opt["objective"]))
+      << opt["objective"] << " vs " << ref_opt["objective"];
+  ASSERT_EQ(opt["start_objectives"].size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_TRUE(near(opt["start_objectives"][i], ref_opt["start_objectives"][i])) << i;
+  }
+  ASSERT_EQ(rerun["free_constants"].size(), reference["free_constants"].size());
+  for (std::size_t i = 0; i < reference["free_constants"].size(); ++i) {
+    const json& a = rerun["free_constants"][i];
+    const json& b = reference["free_constants"][i];
+    EXPECT_EQ(a["name"], b["name"]);
+    EXPECT_TRUE(near(a["value"], b["value"]))
+        << b["name"] << ": " << a["value"] << " vs " << b["value"];
+  }
+  EXPECT_TRUE(near(rerun["cap"]["energy_threshold_J"], reference["cap"]["energy_threshold_J"]));
+}
+
 TEST(FitCapCli, PastedCapTableReproducesTheRecordedRuns) {
   const TempDir dir;
   const fs::path out = dir / "cap.json";
@@ -265,6 +319,11 @@ TEST(FitCapCli, BadOptionsAreBadInput) {
     const CliRun bad_weight = run_fit_cap(dir / "cap.json", {"--s1-weight", weight});
     EXPECT_EQ(bad_weight.status, 2) << describe(bad_weight);
     EXPECT_NE(bad_weight.err.find("--s1-weight"), std::string::npos) << describe(bad_weight);
+  }
+  for (const char* starts : {"0", "-2", "1001", "two"}) {
+    const CliRun bad_starts = run_fit_cap(dir / "cap.json", {"--starts", starts});
+    EXPECT_EQ(bad_starts.status, 2) << describe(bad_starts);
+    EXPECT_NE(bad_starts.err.find("--starts"), std::string::npos) << describe(bad_starts);
   }
   EXPECT_FALSE(fs::exists(dir / "cap.json"));
 }

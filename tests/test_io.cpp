@@ -1027,8 +1027,8 @@ TEST_F(IoTest, Sha256FileUnreadable) {
 
 namespace {
 
-// The real trainer.toml holds the cap of fits/cap_trainer.json (rounded to 5-6 digits when
-// pasted), with the same body and nose as the fixture.
+// The real trainer.toml holds the cap of fits/cap_trainer.json (pasted at full precision:
+// the same doubles), with the same body and nose as the fixture.
 TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
   const soilpen::Imitator im = soilpen::read_imitator(kImitatorToml);
   const soilpen::Imitator fixture = soilpen::read_imitator(kCapFixtureToml);
@@ -1039,7 +1039,7 @@ TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
   std::ifstream in(fs::path(SOILPEN_SOURCE_DIR) / "fits" / "cap_trainer.json");
   const nlohmann::json record = nlohmann::json::parse(in);
   const nlohmann::json& cap = record.at("cap");
-  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-5 * std::abs(b); };
+  auto near = [](double a, double b) { return a == b; };
   EXPECT_TRUE(near(im.cap->face_diameter_m * 1e3, cap.at("face_diameter_mm").get<double>()));
   EXPECT_TRUE(near(im.cap->collapse_coefficient, cap.at("collapse_coefficient").get<double>()));
   EXPECT_TRUE(near(im.cap->energy_threshold_J, cap.at("energy_threshold_J").get<double>()));

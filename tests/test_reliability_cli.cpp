@@ -106,20 +106,23 @@ TEST(ReliabilityCli, EvidenceFiguresOfTheHundredOfHundredRecord) {
 }
 
 TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
-  // At 45 m/s HL-RF converges to a local design point, beta = 7.29, on a smooth stretch of
-  // g while crude MC finds P_f ~ 5e-3 behind a kink (README): the design-point search finds
-  // a failure point far nearer (beta ~ 2.2, HL-RF's result kept under form_local, with a
-  // warning), and the check finds the kink on the ray to it.
+  // At 45 m/s HL-RF converges to a local design point, beta = 3.62, on a smooth stretch of
+  // g while crude MC finds P_f = 0.0065 behind kinks (README): the design-point search finds
+  // a failure point nearer (beta 2.13, HL-RF's result kept under form_local, with a
+  // warning), and the check finds a kink nearer than it. (Re-derived for the default cap
+  // recalibrated on 2026-12-17, fits/cap_trainer.json; with the previous cap HL-RF gave
+  // 7.29, the search ~2.2, and the kink lay on the ray to the searched point; with the new
+  // cap the check finds it on the -law_linear_scale axis at |u| = 1.63, g = 3.2 J.)
   const std::string spec =
       (fs::path(SOILPEN_SOURCE_DIR) / "data/uncertainty/trainer_45mps.toml").string();
   const test::CliRun run = run_cli(
       {"reliability", "--spec", spec, "--method", "form", "--threads", "2", "--format", "json"});
   ASSERT_EQ(run.status, 0) << describe(run);
   const json j = json::parse(run.out);
-  EXPECT_NEAR(j["form_local"]["beta"].get<double>(), 7.29, 0.01);
+  EXPECT_NEAR(j["form_local"]["beta"].get<double>(), 3.62, 0.01);
   EXPECT_TRUE(j["design_point_search"]["moved"].get<bool>());
   const double beta = j["beta"].get<double>();
-  EXPECT_LT(beta, 3.44);  // the nearest of the failing MC samples of the README
+  EXPECT_LT(beta, 3.0);  // well inside HL-RF's local beta
   EXPECT_GT(beta, 1.0);
   EXPECT_LE(j["g_at_design_point_J"].get<double>(), 0);
   EXPECT_NEAR(j["p_failure"].get<double>(), 0.5 * std::erfc(beta / std::sqrt(2.0)), 1e-12);
@@ -127,13 +130,12 @@ TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
   ASSERT_GE(j["warnings"].size(), 2u);
   EXPECT_NE(j["warnings"][0].get<std::string>().find("local design point"), std::string::npos);
   EXPECT_NE(j["warnings"][1].get<std::string>().find("not reliable"), std::string::npos);
-  // The ray from the median to the searched design point crosses the kink (g ~ 5.5 J) before
-  // g falls off the cliff to 0.
-  bool on_ray = false;
+  // A kink (a slope jump while g is still well above 0) nearer than the design point.
+  bool kink = false;
   for (const json& f : j["form_check"]["findings"])
-    on_ray |= f["kind"] == "slope_jump" && f["ray"] == "design_point" &&
-              f["radius_u"].get<double>() < beta && f["g_J"].get<double>() > 1;
-  EXPECT_TRUE(on_ray) << j["form_check"].dump();
+    kink |= f["kind"] == "slope_jump" && f["radius_u"].get<double>() < beta &&
+            f["g_J"].get<double>() > 1;
+  EXPECT_TRUE(kink) << j["form_check"].dump();
   // FORM's calls (2d + 1 per gradient) plus the search's and the check's.
   EXPECT_GT(j["model_calls"].get<std::uint64_t>(),
             j["form_check"]["model_calls"].get<std::uint64_t>() +
@@ -143,7 +145,7 @@ TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
                                       "--local-form", "--threads", "2", "--format", "json"});
   ASSERT_EQ(local.status, 0) << describe(local);
   const json l = json::parse(local.out);
-  EXPECT_NEAR(l["beta"].get<double>(), 7.29, 0.01);
+  EXPECT_NEAR(l["beta"].get<double>(), 3.62, 0.01);
   EXPECT_FALSE(l.contains("design_point_search"));
   EXPECT_FALSE(l.contains("form_local"));
 }
@@ -193,10 +195,15 @@ TEST(ReliabilityCli, TableWithSpecAddsTheInitiationProbability) {
     EXPECT_EQ(r["spec_samples"], 60);
   }
   // The 35 m/s charge sits at the calibrated threshold: P(initiation) well inside (0, 1).
-  // From 45 m/s the margin is ~6 J, about 7 standard deviations: every sample initiates.
+  // From 45 m/s the nominal margin is 3.6-4.2 J (7.5 sd of the threshold's scatter), but the
+  // other inputs move g through kinks: crude MC gives P(no initiation) = 0.0065 (95 % CI
+  // 0.0035-0.011; 2000 samples, seed 1) at 45 m/s. Of 60 samples 0.4 are expected to fail;
+  // at most 3 (P(initiation) >= 0.95) fails with probability 0.07 % for that P_f, and
+  // passes with probability 14 % for a cap with P_f = 0.1, 2 % for 0.15 (binomial).
+  // (Measured with this seed: 59, 60, 60 of 60 initiate at 45, 52, 57 m/s.)
   EXPECT_GT(rows[0]["p_initiation"].get<double>(), 0.2);
   EXPECT_LT(rows[0]["p_initiation"].get<double>(), 0.95);
-  for (int i = 1; i < 4; ++i) EXPECT_EQ(rows[i]["p_initiation"].get<double>(), 1.0) << i;
+  for (int i = 1; i < 4; ++i) EXPECT_GE(rows[i]["p_initiation"].get<double>(), 0.95) << i;
   const test::CliRun csv = run_cli(
       {"table", "--spec", kSpec, "--angles", "80", "--spec-samples", "20", "--format", "csv"});
   ASSERT_EQ(csv.status, 0) << describe(csv);

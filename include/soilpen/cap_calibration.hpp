@@ -72,8 +72,15 @@ double calibrated_threshold_J(double cap_energy_35_J);
 struct CapCalibrationOptions {
   StudyCheckOptions checks;
   std::uint32_t seed = 20261213;  ///< nlopt::srand seed of the global stage (GN_CRS2_LM)
-  int global_evaluations = 800;
-  int local_evaluations = 300;
+  int global_evaluations = 800;   ///< per start
+  int local_evaluations = 300;    ///< per start
+  /// Independent starts: the whole global + local fit with seeds seed, seed + 1, ...,
+  /// seed + starts - 1 from the same start point; the lowest objective is kept (the lowest
+  /// seed on a tie). Why: one CRS run does not find the optimum reliably on this objective
+  /// (piecewise smooth, flat parts): with 800 + 300 evaluations, seeds 1-6 and 20261213 ended
+  /// at 0.44, 2.73, 2.69, 2.94, 2.69, 0.68 and 0.92 (measured 2026-12-16), and which one a
+  /// seed reaches moves with any change of the forward model's numerics.
+  int starts = 1;
   /// Weight of S1's violation in the objective (the others weigh 1). S1 and S2 exclude each
   /// other on the derived soil (massless_face_energy_ceiling_J: at most 0.505 % of the impact
   /// energy at 45 m/s if the crush ends within 2.5 mm), so with a small weight (e.g. 1e-3)
@@ -86,7 +93,7 @@ struct CapCalibrationOptions {
   bool interior_margins = false;
   bool valid() const {
     return global_evaluations > 0 && local_evaluations >= 0 && std::isfinite(s1_weight) &&
-           s1_weight >= 0;
+           s1_weight >= 0 && starts >= 1 && starts <= 1000;
   }
 };
 
@@ -98,10 +105,12 @@ struct CapCalibrationOptions {
 /// asked) with NLopt (GN_CRS2_LM, seeded, then
 /// LN_BOBYQA).
 struct CapCalibration {
-  CapSpec cap;           ///< the calibrated cap
-  StudyChecks checks;    ///< at the calibrated cap
-  double objective = 0;  ///< the weighted violation at the calibrated cap
-  int evaluations = 0;
+  CapSpec cap;                           ///< the calibrated cap
+  StudyChecks checks;                    ///< at the calibrated cap
+  double objective = 0;                  ///< the weighted violation at the calibrated cap
+  int evaluations = 0;                   ///< of the objective, all starts
+  std::uint32_t best_seed = 0;           ///< the seed of the start that was kept
+  std::vector<double> start_objectives;  ///< per start, in seed order
   std::string nlopt_result;
   std::vector<std::string> free_names;
   std::vector<double> free_values, lower, upper;

@@ -116,9 +116,13 @@ void validate(const FitCapArgs& args) {
   if (!(std::isfinite(args.options.s1_weight) && args.options.s1_weight >= 0)) {
     bad_option("--s1-weight", "a weight >= 0", fmt::format("{}", args.options.s1_weight));
   }
-  if (!args.options.valid() || args.options.global_evaluations <= 0) {
+  if (args.options.global_evaluations <= 0) {
     bad_option("--global-evals", "a number of evaluations > 0",
                fmt::format("{}", args.options.global_evaluations));
+  }
+  if (args.options.starts < 1 || args.options.starts > 1000) {
+    bad_option("--starts", "a number of starts from 1 to 1000",
+               fmt::format("{}", args.options.starts));
   }
   if (args.options.local_evaluations < 0) {
     bad_option("--local-evals", "a number of evaluations >= 0",
@@ -244,10 +248,17 @@ void print_text(std::ostream& out, const json& record, const Soil& soil, const I
   out << fmt::format(
       "  {:<10} {} (seed {}, <= {} evaluations) then {} (<= {}): {} evaluations, {}, "
       "objective {:.6g}\n",
-      "optimizer", opt["global"].get<std::string>(), opt["seed"].get<std::uint32_t>(),
+      "optimizer", opt["global"].get<std::string>(), opt["best_seed"].get<std::uint32_t>(),
       opt["global_evaluations"].get<int>(), opt["local"].get<std::string>(),
       opt["local_evaluations"].get<int>(), opt["evaluations"].get<int>(),
       opt["result"].get<std::string>(), opt["objective"].get<double>());
+  if (cal.start_objectives.size() > 1) {
+    std::string objectives;
+    for (double v : cal.start_objectives) objectives += fmt::format(" {:.4g}", v);
+    out << fmt::format("  {:<10} {} starts from seed {}, objectives{}; kept seed {}\n", "",
+                       cal.start_objectives.size(), opt["seed"].get<std::uint32_t>(), objectives,
+                       cal.best_seed);
+  }
 
   out << fmt::format("\nfree constants\n  {:<22}  {:>12}  {:>10}  {:>10}\n", "name", "value",
                      "lower", "upper");
@@ -346,6 +357,9 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
                          {"local_evaluations", args.options.local_evaluations},
                          {"s1_weight", args.options.s1_weight},
                          {"interior_margins", args.options.interior_margins},
+                         {"starts", args.options.starts},
+                         {"best_seed", cal.best_seed},
+                         {"start_objectives", cal.start_objectives},
                          {"evaluations", cal.evaluations},
                          {"result", cal.nlopt_result},
                          {"objective", cal.objective}}},

@@ -283,6 +283,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->type_name("N");
   fit_cap
+      ->add_option("--starts", fit_cap_args.options.starts,
+                   "Independent starts, seeds --seed, --seed + 1, ...; the lowest objective is "
+                   "kept (1 to 1000)")
+      ->capture_default_str()
+      ->type_name("N");
+  fit_cap
       ->add_option("--local-evals", fit_cap_args.options.local_evaluations,
                    "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
       ->capture_default_str()
