@@ -1028,7 +1028,8 @@ TEST_F(IoTest, Sha256FileUnreadable) {
 namespace {
 
 // The real trainer.toml holds the cap of fits/cap_trainer.json (pasted at full precision:
-// the same doubles), with the same body and nose as the fixture.
+// the same doubles, up to the mm -> m -> mm round trip here, 1e-15), with the same body and
+// nose as the fixture.
 TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
   const soilpen::Imitator im = soilpen::read_imitator(kImitatorToml);
   const soilpen::Imitator fixture = soilpen::read_imitator(kCapFixtureToml);
@@ -1039,7 +1040,7 @@ TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
   std::ifstream in(fs::path(SOILPEN_SOURCE_DIR) / "fits" / "cap_trainer.json");
   const nlohmann::json record = nlohmann::json::parse(in);
   const nlohmann::json& cap = record.at("cap");
-  auto near = [](double a, double b) { return a == b; };
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-15 * std::abs(b); };
   EXPECT_TRUE(near(im.cap->face_diameter_m * 1e3, cap.at("face_diameter_mm").get<double>()));
   EXPECT_TRUE(near(im.cap->collapse_coefficient, cap.at("collapse_coefficient").get<double>()));
   EXPECT_TRUE(near(im.cap->energy_threshold_J, cap.at("energy_threshold_J").get<double>()));
