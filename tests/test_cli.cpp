@@ -532,6 +532,34 @@ TEST(Cli, BadCapTableNamesFileLineAndKey) {
        "cap.cut_depth_mm", ">= 0"});
 }
 
+// Bad cap inputs through the binary: a negative zone thickness, a negative stroke and cuts
+// deeper than the thinnest zone each exit 2 naming the file, line, key and what was expected.
+TEST(Cli, BadCapValuesExitTwoNamingTheKey) {
+  const TempDir dir;
+  const fs::path imitator = dir / "trainer.toml";
+  struct Case {
+    std::string from, to, key, expected;
+  };
+  const std::vector<Case> cases = {
+      {"zone_thickness_mm = [0.6, 0.8, 1.0]", "zone_thickness_mm = [0.6, -0.8, 1.0]",
+       "cap.zone_thickness_mm[1]", "wall thickness > 0"},
+      {"zone_stroke_mm = [0.7, 0.6, 0.5]", "zone_stroke_mm = [0.7, -0.6, 0.5]",
+       "cap.zone_stroke_mm[1]", "crush stroke > 0"},
+      {"cut_depth_mm = 0.1 ", "cut_depth_mm = 0.7 ", "cap.cut_depth_mm",
+       "less than every zone thickness"},
+  };
+  for (const Case& c : cases) {
+    const std::string broken = replace(slurp(kCapFixtureToml), c.from, c.to);
+    spit(imitator, broken);
+    expect_bad_input(
+        run_cli({"simulate", "--velocity", "45", "--angle", "80", "--imitator", imitator.string()}),
+        {imitator.string() + ":" + std::to_string(line_of(broken, c.to)), c.key, c.expected});
+  }
+  // 0 m/s is not an impact.
+  expect_bad_input(run_cli({"simulate", "--velocity", "0", "--angle", "80"}),
+                   {"--velocity", "> 0"});
+}
+
 TEST(Cli, UnknownOptionIsRejected) {
   expect_bad_input(run_cli({"simulate", "--velocity", "45", "--angle", "80", "--bogus"}),
                    {"--bogus"});
