@@ -255,11 +255,12 @@ bool NoseGeometry::same_shape(const Imitator& imitator) const {
          p.table == profile_.table;
 }
 
-void NoseGeometry::moment_density(double s, bool from_left, double out[3]) const {
-  out[0] = out[1] = out[2] = 0;
+void NoseGeometry::moment_density(double s, bool from_left, double normal[3],
+                                  double friction[3]) const {
+  for (int k = 0; k < 3; ++k) normal[k] = friction[k] = 0;
   if (nose_length_ <= 0) return;
   const double a = radius_;
-  double w = 0, sin_beta = 0;
+  double w_normal = 0, w_friction = 0, sin_beta = 0;  // w = w_normal + mu w_friction
   switch (profile_.shape) {
     case NoseShape::ogive:
     case NoseShape::hemisphere: {
@@ -271,13 +272,15 @@ void NoseGeometry::moment_density(double s, bool from_left, double out[3]) const
       const double r = std::max(0.0, root - offset);
       const double r_over_root = offset == 0 ? 1.0 : (root > 0 ? r / root : 0.0);
       sin_beta = u / ro;
-      w = 2 * kPi * (r_over_root * u + friction_ * r);
+      w_normal = 2 * kPi * r_over_root * u;
+      w_friction = 2 * kPi * r;
       break;
     }
     case NoseShape::cone: {
       const double slope = a / nose_length_;
       sin_beta = slope / std::sqrt(1 + slope * slope);
-      w = 2 * kPi * (a * s / nose_length_) * (slope + friction_);
+      w_friction = 2 * kPi * (a * s / nose_length_);
+      w_normal = w_friction * slope;
       break;
     }
     case NoseShape::tabulated: {
@@ -290,34 +293,43 @@ void NoseGeometry::moment_density(double s, bool from_left, double out[3]) const
       const double slope = (r1 - r0) / (s1 - s0);
       sin_beta = slope / std::sqrt(1 + slope * slope);
       const double r = r0 + slope * (std::clamp(s, s0, s1) - s0);
-      w = sin_beta > 0 ? 2 * kPi * r * (slope + friction_) : 0.0;
+      if (sin_beta > 0) {
+        w_friction = 2 * kPi * r;
+        w_normal = w_friction * slope;
+      }
       break;
     }
     case NoseShape::flat:
       return;
   }
-  out[0] = w;
-  out[1] = w * sin_beta;
-  out[2] = w * sin_beta * sin_beta;
+  normal[0] = w_normal;
+  normal[1] = w_normal * sin_beta;
+  normal[2] = w_normal * sin_beta * sin_beta;
+  friction[0] = w_friction;
+  friction[1] = w_friction * sin_beta;
+  friction[2] = w_friction * sin_beta * sin_beta;
 }
 
 // Straight segments (cone, table): the density is linear in s between corners (the nodes
 // include the corners), so a Gauss rule in s is exact.
-void NoseGeometry::moment_integral(double s0, double s1, double out[3]) const {
-  out[0] = out[1] = out[2] = 0;
+void NoseGeometry::moment_integral(double s0, double s1, double normal[3],
+                                   double friction[3]) const {
+  for (int k = 0; k < 3; ++k) normal[k] = friction[k] = 0;
   static const GaussRule rule = gauss_legendre(kGaussOrder);
   const double half = 0.5 * (s1 - s0);
   for (std::size_t i = 0; i < rule.x.size(); ++i) {
-    double d[3];
-    moment_density(s0 + half * (1 + rule.x[i]), false, d);
-    for (int k = 0; k < 3; ++k) out[k] += d[k] * half * rule.w[i];
+    double dn[3], df[3];
+    moment_density(s0 + half * (1 + rule.x[i]), false, dn, df);
+    for (int k = 0; k < 3; ++k) {
+      normal[k] += dn[k] * half * rule.w[i];
+      friction[k] += df[k] * half * rule.w[i];
+    }
   }
 }
 
 NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
-  MomentQuadrature q;
   constexpr int kIntervals = 128;
-  std::vector<double>& nodes = q.nodes;
+  std::vector<double> nodes;
   for (int i = 0; i <= kIntervals; ++i) nodes.push_back(nose_length_ * i / kIntervals);
   if (profile_.shape == NoseShape::tabulated)
     for (const auto& p : profile_.table) nodes.push_back(p.first);
@@ -326,26 +338,50 @@ NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
                           [&](double x, double y) { return y - x < 1e-12 * nose_length_; }),
               nodes.end());
   nodes.back() = nose_length_;
-  if (profile_.shape == NoseShape::ogive || profile_.shape == NoseShape::hemisphere) {
-    // In phi, s = L - Ro cos(phi): the integrand 2 pi r (u + mu Ro sin(phi)) sin^k(beta)
-    // is smooth even at a hemisphere's tip.
-    static const GaussRule rule = gauss_legendre(kGaussOrder);
-    const double ro = 2 * profile_.crh * radius_;
-    const double offset = ro - radius_;
-    auto phi_of = [&](double s) {
-      return std::acos(std::clamp((nose_length_ - s) / ro, -1.0, 1.0));
-    };
-    for (std::size_t j = 1; j < nodes.size(); ++j) {
-      const double p0 = phi_of(nodes[j - 1]), p1 = phi_of(nodes[j]);
-      const double half = 0.5 * (p1 - p0);
-      for (std::size_t i = 0; i < rule.x.size(); ++i) {
-        const double phi = p0 + half * (1 + rule.x[i]);
-        const double u = ro * std::cos(phi);
-        const double sin_phi = std::sin(phi);
-        const double r = ro * sin_phi - offset;
-        q.points.push_back(MomentPoint{2 * kPi * r, u, sin_phi, half, u / ro});
+  static const GaussRule rule = gauss_legendre(kGaussOrder);
+  const double ro = 2 * profile_.crh * radius_;
+  const double offset = ro - radius_;
+  auto phi_of = [&](double s) { return std::acos(std::clamp((nose_length_ - s) / ro, -1.0, 1.0)); };
+  const bool in_phi = profile_.shape == NoseShape::ogive || profile_.shape == NoseShape::hemisphere;
+  MomentQuadrature q;
+  q.nodes.reserve(nodes.size());
+  for (std::size_t j = 0; j < nodes.size(); ++j) {
+    MomentParts node{};
+    node.s = nodes[j];
+    if (j > 0) {
+      double pn[3] = {0, 0, 0}, pf[3] = {0, 0, 0};
+      if (in_phi) {
+        // In phi, s = L - Ro cos(phi): the integrand 2 pi r (u + mu Ro sin(phi)) sin^k(beta)
+        // (dphi/2) is smooth even at a hemisphere's tip.
+        const double p0 = phi_of(nodes[j - 1]), p1 = phi_of(nodes[j]);
+        const double half = 0.5 * (p1 - p0);
+        for (std::size_t i = 0; i < rule.x.size(); ++i) {
+          const double phi = p0 + half * (1 + rule.x[i]);
+          const double u = ro * std::cos(phi);
+          const double sin_phi = std::sin(phi);
+          const double two_pi_r = 2 * kPi * (ro * sin_phi - offset);
+          const double sin_beta = u / ro;
+          const double scale = two_pi_r * half * rule.w[i];
+          const double wn = scale * u, wf = scale * ro * sin_phi;
+          pn[0] += wn;
+          pn[1] += wn * sin_beta;
+          pn[2] += wn * sin_beta * sin_beta;
+          pf[0] += wf;
+          pf[1] += wf * sin_beta;
+          pf[2] += wf * sin_beta * sin_beta;
+        }
+      } else {
+        moment_integral(nodes[j - 1], nodes[j], pn, pf);
+      }
+      const MomentParts& prev = q.nodes.back();
+      for (int k = 0; k < 3; ++k) {
+        node.g_normal[k] = prev.g_normal[k] + pn[k];
+        node.g_friction[k] = prev.g_friction[k] + pf[k];
       }
     }
+    moment_density(node.s, true, node.left_normal, node.left_friction);
+    moment_density(node.s, false, node.right_normal, node.right_friction);
+    q.nodes.push_back(node);
   }
   return q;
 }
@@ -354,33 +390,16 @@ void NoseGeometry::build_moment_table() {
   moment_nodes_.clear();
   if (nose_length_ <= 0) return;
   if (!quadrature_) quadrature_ = std::make_shared<const MomentQuadrature>(make_quadrature());
-  const std::vector<double>& nodes = quadrature_->nodes;
-  static const GaussRule rule = gauss_legendre(kGaussOrder);
-  const double ro = 2 * profile_.crh * radius_;
-  MomentNode first{};
-  first.s = 0;
-  moment_density(0, true, first.density_left);
-  moment_density(0, false, first.density_right);
-  moment_nodes_.push_back(first);
-  for (std::size_t j = 1; j < nodes.size(); ++j) {
+  moment_nodes_.reserve(quadrature_->nodes.size());
+  const double mu = friction_;
+  for (const MomentParts& p : quadrature_->nodes) {
     MomentNode node{};
-    node.s = nodes[j];
-    double piece[3] = {0, 0, 0};
-    if (!quadrature_->points.empty()) {
-      // w = 2 pi r (u + mu Ro sin(phi)) (dphi/2) w_i, in that order of operations.
-      const MomentPoint* p = &quadrature_->points[(j - 1) * rule.x.size()];
-      for (std::size_t i = 0; i < rule.x.size(); ++i, ++p) {
-        const double w = p->two_pi_r * (p->u + friction_ * ro * p->sin_phi) * p->half * rule.w[i];
-        piece[0] += w;
-        piece[1] += w * p->sin_beta;
-        piece[2] += w * p->sin_beta * p->sin_beta;
-      }
-    } else {
-      moment_integral(nodes[j - 1], nodes[j], piece);
+    node.s = p.s;
+    for (int k = 0; k < 3; ++k) {
+      node.g[k] = p.g_normal[k] + mu * p.g_friction[k];
+      node.density_left[k] = p.left_normal[k] + mu * p.left_friction[k];
+      node.density_right[k] = p.right_normal[k] + mu * p.right_friction[k];
     }
-    for (int k = 0; k < 3; ++k) node.g[k] = moment_nodes_.back().g[k] + piece[k];
-    moment_density(node.s, true, node.density_left);
-    moment_density(node.s, false, node.density_right);
     moment_nodes_.push_back(node);
   }
 }

@@ -110,26 +110,26 @@ class NoseGeometry {
     double density_right[3];
   };
   std::vector<MomentNode> moment_nodes_;
-  // What the moment table needs that does not depend on friction: the table's stations and,
-  // for an ogive or hemisphere, its quadrature points with their trigonometry (the friction
-  // enters the integrand linearly, but is applied in the same operations as before, so that
-  // the table is bit-identical to one computed from scratch). Shared by with_friction copies.
-  struct MomentPoint {
-    double two_pi_r;  // 2 pi r
-    double u;         // Ro cos(phi)
-    double sin_phi;
-    double half;      // half the panel's width in phi
-    double sin_beta;  // u / Ro
+  // The friction enters the load moments linearly: with the normal and the friction part of
+  // the density 2 pi r (r' + mu) sin^k(beta), G_k = N_k + mu F_k, and so the node densities.
+  // The two parts are tabulated once per nose shape (stations, Gauss quadrature) and shared by
+  // with_friction copies, which only combine them (the constructor combines them the same way,
+  // so both tables are bit-identical).
+  struct MomentParts {
+    double s;
+    double g_normal[3], g_friction[3];
+    double left_normal[3], left_friction[3];
+    double right_normal[3], right_friction[3];
   };
   struct MomentQuadrature {
-    std::vector<double> nodes;
-    std::vector<MomentPoint> points;  // per interval between nodes, one per Gauss point
+    std::vector<MomentParts> nodes;
   };
   std::shared_ptr<const MomentQuadrature> quadrature_;
   MomentQuadrature make_quadrature() const;
   void build_moment_table();
-  void moment_density(double s, bool from_left, double out[3]) const;
-  void moment_integral(double s0, double s1, double out[3]) const;
+  /// Normal and friction parts of the load density at station s (a corner's side by from_left).
+  void moment_density(double s, bool from_left, double normal[3], double friction[3]) const;
+  void moment_integral(double s0, double s1, double normal[3], double friction[3]) const;
   /// G_k at embedment z (no tip disc): Hermite interpolation of the table.
   void moments_at(double z, double g[3]) const;
   double tip_disc_weight_ = 0;  // pi r0^2 of a flat (or blunt) tip

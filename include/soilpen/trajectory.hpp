@@ -16,7 +16,8 @@
 // cross (19 steps at 45 m/s); the zone is now a mode changed at the zone-end roots only, and
 // a restart there takes CVODE's own first-step estimate. The reliability's limit state stops
 // where the cap has settled (TrajectoryOptions::stop_when_cap_settled): 0.43 M at 45 m/s, and
-// 0.475 M per sample of the default spec with the model set-up (was 1.194 M). On the 2-core
+// 0.427 M per sample of the default spec with the model set-up (was 1.194 M; the sampled
+// friction's load-moment table combines parts tabulated once, nose.hpp). On the 2-core
 // Xeon 2.0 GHz of the benchmarks the IPC is ~1-1.5 (the README's Benchmarks has the tools/bench
 // medians with the load they were measured at). The 50 / 100 us targets are not met: most of
 // it is inside CVODE, at ~9-11 k instructions per step of per-step machinery for a 3-5 state
