@@ -172,8 +172,9 @@ TEST(DesignPointSearch, RejectsInvalidOptionsAndDimensions) {
 }
 
 TEST(DesignPointSearch, TrainerAt45mpsImportanceSamplingAgreesWithMonteCarlo) {
-  // The default spec at 45 m/s (README): HL-RF stops at a local design point (beta 7.3,
-  // P 1e-13) while crude Monte Carlo finds P_f of order 5e-3 behind a kink. Importance
+  // The default spec at 45 m/s (README): HL-RF stops at a local design point (beta 3.6,
+  // P 1.4e-4; 7.3 and 1e-13 with the previous default cap) while crude Monte Carlo finds
+  // P_f of order 7e-3 behind a kink. Importance
   // sampling about the searched point must agree with crude Monte Carlo: their difference
   // within 3 combined standard errors (seeds fixed before the results were seen).
   const UncertaintySpec spec =
