@@ -8,34 +8,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cap_test_setup.hpp"
 #include "soilpen/cap.hpp"
 #include "soilpen/trajectory.hpp"
 
 namespace {
 
 using namespace soilpen;
-
-CapSpec test_cap() {
-  CapSpec c;
-  c.face_diameter_m = 0.030;
-  c.zones = {CapZone{0.6e-3, 0.030, 0.7e-3}, CapZone{0.8e-3, 0.032, 0.6e-3},
-             CapZone{1.0e-3, 0.034, 0.5e-3}};
-  c.cut_depth_m = 0.1e-3;
-  c.collapse_coefficient = 2.0;
-  c.energy_threshold_J = 3.0;
-  return c;
-}
-
-Imitator trainer(const CapSpec& cap) {
-  Imitator imitator;
-  imitator.mass_kg = 3.2;
-  imitator.diameter_m = 0.082;
-  imitator.nose.shape = NoseShape::ogive;
-  imitator.nose.crh = 1.5;
-  imitator.friction_soil = 0.4;
-  imitator.cap = cap;
-  return imitator;
-}
 
 // The default soil's derived law (R = 0, B ~ 0.82, C ~ 7.9e4 Pa s/m), rounded.
 ResistanceLaw sand() {
@@ -57,7 +36,7 @@ ResistanceLaw sand() {
 // leaving the bisection bracket returned the bracket's midpoint unconverged: 8.4e-4 m/s for
 // a root of 5.3e-7 m/s just above the threshold.)
 TEST(CapCrushLaw, CrushRateBalancesTheFace) {
-  const CapCrushLaw law(test_cap());
+  const CapCrushLaw law(test::test_cap());
   const ResistanceLaw soil = sand();
   const double area = 0.25 * std::numbers::pi * 0.030 * 0.030;
   for (int zone = 0; zone < 3; ++zone) {
@@ -98,7 +77,7 @@ TEST(CapCrushLaw, CrushRateBalancesTheFace) {
 // sigma0 = sigma_y + E_p eps_r, E_p = E E_t/(E - E_t); P_i = (1 + mu_bc) k sigma0 (t - d)^1.5
 // sqrt(D): checked by hand for zone 0.
 TEST(CapCrushLaw, AlexanderLoadFromBilinearFlowStress) {
-  const CapSpec spec = test_cap();
+  const CapSpec spec = test::test_cap();
   const CapCrushLaw law(spec);
   const double ep = 70e9 * 1050e6 / (70e9 - 1050e6);
   const double sigma0 = 240e6 + ep * 0.1;
@@ -113,7 +92,7 @@ TEST(CapCrushLaw, AlexanderLoadFromBilinearFlowStress) {
 
 // Cowper-Symonds: factor 1 at zero rate, 1 + (eps_dot/D)^(1/q) with eps_dot = v/(4R).
 TEST(CapCrushLaw, RateDependenceIsCowperSymonds) {
-  const CapCrushLaw law(test_cap());
+  const CapCrushLaw law(test::test_cap());
   const double p = law.static_resistance_zone(1);
   EXPECT_EQ(law.resistance(1, 0), p);
   const double v = 20, rate = v / (4 * 0.016);
@@ -126,16 +105,16 @@ TEST(CapCrushLaw, RateDependenceIsCowperSymonds) {
 }
 
 TEST(CapCrushLaw, InvalidSpecsThrow) {
-  CapSpec c = test_cap();
+  CapSpec c = test::test_cap();
   c.zones[1].thickness_m = -1e-3;
   EXPECT_THROW(CapCrushLaw{c}, std::invalid_argument);
-  c = test_cap();
+  c = test::test_cap();
   c.zones[2].stroke_m = 0;
   EXPECT_THROW(CapCrushLaw{c}, std::invalid_argument);
-  c = test_cap();
+  c = test::test_cap();
   c.cut_depth_m = 0.7e-3;  // deeper than zone 0's wall
   EXPECT_THROW(CapCrushLaw{c}, std::invalid_argument);
-  c = test_cap();
+  c = test::test_cap();
   c.stud_travel_threshold_m = 5e-3;  // beyond the stroke
   EXPECT_FALSE(c.valid());
 }
@@ -143,7 +122,7 @@ TEST(CapCrushLaw, InvalidSpecsThrow) {
 // Energy balance with the cap: impact energy + gravity work = soil work + cap energy + final
 // kinetic energy, within 1e-6 relative, over the study's velocities and angles.
 TEST(CapTrajectory, EnergyBalanceWithCap) {
-  const PenetrationModel model(trainer(test_cap()), sand());
+  const PenetrationModel model(test::trainer_with_cap(test::test_cap()), sand());
   for (double v : {10.0, 35.0, 45.0, 52.0, 57.0, 100.0}) {
     for (double angle : {45.0, 60.0, 80.0, 90.0}) {
       const TrajectoryResult r = model.solve({v, angle});
@@ -161,8 +140,8 @@ TEST(CapTrajectory, EnergyBalanceWithCap) {
 // The cap never crushes beyond its stroke, and never absorbs more than the largest force the
 // soil can put on the face (A_f sigma_n(V0)) times the stroke.
 TEST(CapTrajectory, CrushAndEnergyBoundedByStroke) {
-  const CapSpec spec = test_cap();
-  const PenetrationModel model(trainer(spec), sand());
+  const CapSpec spec = test::test_cap();
+  const PenetrationModel model(test::trainer_with_cap(spec), sand());
   const double area = 0.25 * std::numbers::pi * spec.face_diameter_m * spec.face_diameter_m;
   for (double v : {35.0, 57.0, 150.0, 300.0}) {
     const TrajectoryResult r = model.solve({v, 80});
@@ -180,7 +159,7 @@ TEST(CapTrajectory, CrushAndEnergyBoundedByStroke) {
 
 // A slow impact whose face force never reaches the first zone's load leaves the cap intact.
 TEST(CapTrajectory, SlowImpactDoesNotCrush) {
-  const PenetrationModel model(trainer(test_cap()), sand());
+  const PenetrationModel model(test::trainer_with_cap(test::test_cap()), sand());
   const TrajectoryResult r = model.solve({5, 80});
   EXPECT_EQ(r.cap->crush_m, 0);
   EXPECT_EQ(r.cap->energy_J, 0);
@@ -195,9 +174,10 @@ TEST(CapTrajectory, ThickerCapNeverCrushesMore) {
   for (double v : {35.0, 45.0, 57.0}) {
     double last_crush = 1;
     for (double scale : {0.8, 1.0, 1.2, 1.5, 2.0}) {
-      CapSpec spec = test_cap();
+      CapSpec spec = test::test_cap();
       for (CapZone& z : spec.zones) z.thickness_m *= scale;
-      const TrajectoryResult r = PenetrationModel(trainer(spec), sand()).solve({v, 80});
+      const TrajectoryResult r =
+          PenetrationModel(test::trainer_with_cap(spec), sand()).solve({v, 80});
       EXPECT_LE(r.cap->crush_m, last_crush + 1e-15) << v << " m/s, scale " << scale;
       last_crush = r.cap->crush_m;
     }
@@ -206,11 +186,12 @@ TEST(CapTrajectory, ThickerCapNeverCrushesMore) {
 
 // --no-cap: the rigid nose alone, bit-identical to an imitator without a cap.
 TEST(CapTrajectory, NoCapOptionGivesTheRigidNose) {
-  Imitator rigid = trainer(test_cap());
+  Imitator rigid = test::trainer_with_cap(test::test_cap());
   rigid.cap.reset();
   TrajectoryOptions no_cap;
   no_cap.use_cap = false;
-  const TrajectoryResult a = PenetrationModel(trainer(test_cap()), sand()).solve({45, 80}, no_cap);
+  const TrajectoryResult a =
+      PenetrationModel(test::trainer_with_cap(test::test_cap()), sand()).solve({45, 80}, no_cap);
   const TrajectoryResult b = PenetrationModel(rigid, sand()).solve({45, 80});
   EXPECT_FALSE(a.cap.has_value());
   EXPECT_EQ(a.depth_m, b.depth_m);
@@ -219,7 +200,7 @@ TEST(CapTrajectory, NoCapOptionGivesTheRigidNose) {
 
 // The contact force on the cap face peaks early in the penetration (study: at its start).
 TEST(CapTrajectory, FaceForcePeaksEarly) {
-  const PenetrationModel model(trainer(test_cap()), sand());
+  const PenetrationModel model(test::trainer_with_cap(test::test_cap()), sand());
   for (double v : {35.0, 45.0, 52.0, 57.0}) {
     const TrajectoryResult r = model.solve({v, 80});
     EXPECT_LT(r.cap->peak_face_force_path_m, 0.1 * r.path_m) << v;

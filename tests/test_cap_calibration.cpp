@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cap_test_setup.hpp"
 #include "soilpen/cap_calibration.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/soil_law.hpp"
@@ -14,12 +15,6 @@
 namespace {
 
 using namespace soilpen;  // NOLINT(google-build-using-namespace)
-
-const ResistanceLaw& default_law() {
-  static const ResistanceLaw law =
-      derive_soil_law(read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml")).law;
-  return law;
-}
 
 /// trainer_assumed_cap.toml with the cap the seed-6 S2-S6 fit stopped at (`soilpen fit cap
 /// --imitator data/imitators/trainer_assumed_cap.toml --s1-weight 0.001 --interior-margins
@@ -65,11 +60,13 @@ TEST(CapCalibrationThreshold, ACapThatJustFailsToCrushAt35CalibratesWithAThresho
   for (int i = 0; i <= 20; ++i) {
     const double k = 3.7534174 * (0.999 + 0.0001 * i);
     const Imitator imitator = seed6_cap(k);
-    const double raw = PenetrationModel(imitator, default_law()).solve({35, 80}).cap->energy_J;
+    const double raw =
+        PenetrationModel(imitator, test::derived_sand_law()).solve({35, 80}).cap->energy_J;
     EXPECT_LT(raw, 1e-6) << "k = " << k << ": the cap crushes at 35 m/s; the onset moved";
     if (raw < 0) ++negative;
     CapCalibration cal;
-    ASSERT_NO_THROW(cal = calibrate_cap(imitator, default_law(), options)) << "k = " << k;
+    ASSERT_NO_THROW(cal = calibrate_cap(imitator, test::derived_sand_law(), options))
+        << "k = " << k;
     EXPECT_EQ(cal.cap.energy_threshold_J, std::max(0.0, raw)) << "k = " << k;
     EXPECT_TRUE(cal.cap.valid()) << "k = " << k;
     EXPECT_EQ(cal.evaluations, 1);

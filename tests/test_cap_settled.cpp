@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cap_test_setup.hpp"
 #include "soilpen/cap.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/trajectory.hpp"
@@ -16,28 +17,6 @@
 namespace {
 
 using namespace soilpen;
-
-CapSpec test_cap() {
-  CapSpec c;
-  c.face_diameter_m = 0.030;
-  c.zones = {CapZone{0.6e-3, 0.030, 0.7e-3}, CapZone{0.8e-3, 0.032, 0.6e-3},
-             CapZone{1.0e-3, 0.034, 0.5e-3}};
-  c.cut_depth_m = 0.1e-3;
-  c.collapse_coefficient = 2.0;
-  c.energy_threshold_J = 3.0;
-  return c;
-}
-
-Imitator with_cap(const CapSpec& cap) {
-  Imitator imitator;
-  imitator.mass_kg = 3.2;
-  imitator.diameter_m = 0.082;
-  imitator.nose.shape = NoseShape::ogive;
-  imitator.nose.crh = 1.5;
-  imitator.friction_soil = 0.4;
-  imitator.cap = cap;
-  return imitator;
-}
 
 ResistanceLaw law(double R, double B, double C) {
   ResistanceLaw l;
@@ -51,10 +30,10 @@ ResistanceLaw law(double R, double B, double C) {
 TEST(TrajectoryCapSettled, CapValuesBitIdenticalToTheFullSolve) {
   std::vector<Imitator> imitators;
   for (double scale : {0.5, 1.0, 2.0}) {
-    CapSpec spec = test_cap();
+    CapSpec spec = test::test_cap();
     for (CapZone& z : spec.zones) z.thickness_m *= scale;
     spec.cut_depth_m *= scale;
-    imitators.push_back(with_cap(spec));
+    imitators.push_back(test::trainer_with_cap(spec));
   }
   imitators.push_back(read_imitator(default_data_dir() / "imitators" / "trainer.toml"));
   // Rate-dominated (the default sand's derived law, rounded), purely inertial (the face alone
@@ -138,8 +117,8 @@ TEST(TrajectoryCapSettled, CapValuesBitIdenticalToTheFullSolve) {
 // The settled stop is where the cap cannot crush again: the face force at the stop speed is at
 // most the zone's static load, and the body decelerates there.
 TEST(TrajectoryCapSettled, StopsWhereTheCapCanNoLongerCrush) {
-  const CapSpec spec = test_cap();
-  const PenetrationModel model(with_cap(spec), law(0, 0.82, 7.9e4));
+  const CapSpec spec = test::test_cap();
+  const PenetrationModel model(test::trainer_with_cap(spec), law(0, 0.82, 7.9e4));
   TrajectoryOptions o;
   o.stop_when_cap_settled = true;
   const TrajectoryResult r = model.solve({45, 80}, o);
@@ -166,13 +145,13 @@ TEST(TrajectoryCapSettled, NotTogetherWithTheHistory) {
   EXPECT_TRUE(o.valid());
   o.record_history = true;
   EXPECT_FALSE(o.valid());
-  const PenetrationModel model(with_cap(test_cap()), law(0, 0.82, 7.9e4));
+  const PenetrationModel model(test::trainer_with_cap(test::test_cap()), law(0, 0.82, 7.9e4));
   EXPECT_THROW(model.solve({45, 80}, o), std::invalid_argument);
 }
 
 // Without a cap (or with use_cap off) the option changes nothing.
 TEST(TrajectoryCapSettled, NoEffectOnTheRigidNose) {
-  const PenetrationModel model(with_cap(test_cap()), law(0, 0.82, 7.9e4));
+  const PenetrationModel model(test::trainer_with_cap(test::test_cap()), law(0, 0.82, 7.9e4));
   TrajectoryOptions a;
   a.use_cap = false;
   TrajectoryOptions b = a;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cap_test_setup.hpp"
 #include "soilpen/io.hpp"
 #include "soilpen/soil_law.hpp"
 #include "soilpen/trajectory.hpp"
@@ -17,12 +18,6 @@
 namespace {
 
 using namespace soilpen;  // NOLINT(google-build-using-namespace)
-
-const ResistanceLaw& default_law() {
-  static const ResistanceLaw law =
-      derive_soil_law(read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml")).law;
-  return law;
-}
 
 const std::vector<std::string> kCaps = {"trainer.toml", "trainer_cap_s1.toml",
                                         "trainer_cap_s2s6.toml"};
@@ -34,7 +29,7 @@ Imitator shipped(const std::string& file) {
 TEST(ShippedCaps, EnergyBalanceWithinOneInAMillionAndCrushWithinTheStroke) {
   for (const std::string& file : kCaps) {
     const Imitator imitator = shipped(file);
-    const PenetrationModel model(imitator, default_law());
+    const PenetrationModel model(imitator, test::derived_sand_law());
     const double stroke = imitator.cap->total_stroke_m();
     for (double v : {10.0, 35.0, 45.0, 52.0, 57.0, 100.0}) {
       for (double angle : {45.0, 60.0, 80.0, 90.0}) {
@@ -54,7 +49,7 @@ TEST(ShippedCaps, EnergyBalanceWithinOneInAMillionAndCrushWithinTheStroke) {
 
 TEST(ShippedCaps, NoCrushAsTheImpactSpeedGoesToZero) {
   for (const std::string& file : kCaps) {
-    const PenetrationModel model(shipped(file), default_law());
+    const PenetrationModel model(shipped(file), test::derived_sand_law());
     for (double v : {1e-3, 0.5, 2.0, 2.5, 3.0, 5.0}) {
       const TrajectoryResult r = model.solve({v, 80});
       EXPECT_EQ(r.cap->crush_m, 0) << file << " " << v << " m/s";
@@ -71,7 +66,8 @@ TEST(ShippedCaps, AThickerCapNeverCrushesMore) {
       for (double scale : {0.8, 1.0, 1.2, 1.5, 2.0}) {
         Imitator imitator = shipped(file);
         for (CapZone& z : imitator.cap->zones) z.thickness_m *= scale;
-        const TrajectoryResult r = PenetrationModel(imitator, default_law()).solve({v, 80});
+        const TrajectoryResult r =
+            PenetrationModel(imitator, test::derived_sand_law()).solve({v, 80});
         EXPECT_LE(r.cap->crush_m, last_crush + 1e-15) << file << " " << v << " m/s x" << scale;
         last_crush = r.cap->crush_m;
       }
