@@ -603,7 +603,6 @@ DesignPointSearch search_design_point(int d, const LimitStateFunction& g,
   r.alpha.assign(d, 0.0);
   for (int k = 0; k < d; ++k) r.alpha[k] = best[k] / beta;
   r.g_at_design_point = best_g;
-  r.model_calls = local.model_calls;  // the search's own calls are s.model_calls
   return s;
 }
 
