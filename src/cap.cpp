@@ -82,8 +82,12 @@ double CapCrushLaw::resistance(int zone, double crush_rate) const {
 
 // h(vc) = A sigma_n(v - vc) - P(vc) is decreasing, h(0) > 0, h(v) < 0: safeguarded Newton,
 // a step that leaves the bracket [lo, hi] kept by the signs of h replaced by bisection, run
-// until the step is below 4 ulp, so that the result is a smooth function of v for the
-// integrator (a root stopped at a tolerance jitters there). The bracket is updated before the
+// until the step is below 4 ulp or h is below one rounding of its two terms,
+// eps (A sigma_n + P) (the root then is as exact as h can be evaluated), so that the result is a
+// smooth function of v for the integrator (a root stopped at a looser tolerance jitters there).
+// Without the second test the iteration went on, when the rounding noise of h made the Newton steps
+// larger than 4 ulp near the root, by bisections down to the last bit: 5-30 iterations instead of 3
+// (a third of a Monte Carlo sample's instructions were here). The bracket is updated before the
 // safeguard is applied, so a bisection step is a real step (not the point just evaluated).
 double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& soil, double v,
                                double start) const {
@@ -96,7 +100,9 @@ double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& 
   double vc = start > 0 && start < v ? start : 0.5 * v;
   for (int it = 0; it < 200; ++it) {
     const double p = resistance(zone, vc);
-    const double value = face_area * soil.normal_stress(v - vc) - p;
+    const double face = face_area * soil.normal_stress(v - vc);
+    const double value = face - p;
+    if (std::abs(value) <= std::numeric_limits<double>::epsilon() * (face + p)) return vc;
     // h' = -A sigma_n'(v - vc) - P'(vc), P' = (P - P_s)/(q vc) for Cowper-Symonds.
     const double dp = (p - p_static) * inv_q / vc;
     const double slope = -face_area * (rho_b2 * (v - vc) + soil.linear_Pa_s_per_m) - dp;

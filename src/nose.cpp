@@ -225,12 +225,14 @@ NoseGeometry::NoseGeometry(const Imitator& imitator, int rings)
   }
 
   // Tip disc first (s = 0, sin(beta) = 1, weight pi r0^2, no friction), then the rings.
+  auto elements = std::make_shared<std::vector<SurfaceElement>>();
   if (tip_radius > 0) {
     tip_disc_weight_ = kPi * tip_radius * tip_radius;
-    elements_.push_back(
+    elements->push_back(
         SurfaceElement{0.0, tip_radius, 1.0, tip_disc_weight_, 0.0, tip_disc_weight_});
   }
-  elements_.insert(elements_.end(), rings_out.begin(), rings_out.end());
+  elements->insert(elements->end(), rings_out.begin(), rings_out.end());
+  elements_ = std::move(elements);
 
   build_moment_table();
 }
@@ -429,8 +431,15 @@ void NoseGeometry::moments_at(double z, double g[3]) const {
 double NoseGeometry::axial_force_between(const ResistanceLaw& law, double s_from, double s_to,
                                          double speed_mps) const {
   if (!(speed_mps > 0) || !(s_to > s_from)) return 0;
-  double a[3], b[3];
+  double a[3];
   moments_at(s_from, a);
+  return axial_force_between(law, s_from, a, s_to, speed_mps);
+}
+
+double NoseGeometry::axial_force_between(const ResistanceLaw& law, double s_from, const double a[3],
+                                         double s_to, double speed_mps) const {
+  if (!(speed_mps > 0) || !(s_to > s_from)) return 0;
+  double b[3];
   moments_at(s_to, b);
   const double v = speed_mps;
   return law.static_Pa * (b[0] - a[0]) +
@@ -482,7 +491,7 @@ double NoseGeometry::axial_force(const ResistanceLaw& law, double embedment_m,
                                  double speed_mps) const {
   if (!(speed_mps > 0)) return 0;
   double force = 0;
-  for (const SurfaceElement& e : elements_) {
+  for (const SurfaceElement& e : *elements_) {
     if (e.s_m > embedment_m) continue;  // not yet below the surface
     force += (e.normal_weight + friction_ * e.friction_weight) *
              law.normal_stress(speed_mps * e.sin_beta);

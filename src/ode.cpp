@@ -194,7 +194,7 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
     y[i] = y0[i];
     atol[i] = i < static_cast<int>(options.abs_tol.size()) ? options.abs_tol[i] : 1e-12;
   }
-  if (method_ == OdeMethod::arkode_erk) {
+  if (method_ != OdeMethod::cvode_adams) {
     if (!impl_->initialised) {
       impl_->cvode = ERKStepCreate(Impl::rhs_trampoline, t0, impl_->y, impl_->context);
       if (!impl_->cvode) throw NumericalError("ERKStepCreate failed");
@@ -202,7 +202,9 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
       check(ERKStepSetUserData(mem, impl_.get()), "ERKStepSetUserData", "");
       check(ERKStepSetErrHandlerFn(mem, Impl::error_handler, impl_.get()), "ERKStepSetErrHandlerFn",
             "");
-      check(ERKStepSetTableNum(mem, ARKODE_VERNER_8_5_6), "ERKStepSetTableNum", "");
+      check(ERKStepSetTableNum(mem, method_ == OdeMethod::arkode_erk ? ARKODE_VERNER_8_5_6
+                                                                     : ARKODE_DORMAND_PRINCE_7_4_5),
+            "ERKStepSetTableNum", "");
       if (root_count_ > 0)
         check(ERKStepRootInit(mem, root_count_, Impl::root_trampoline), "ERKStepRootInit", "");
       impl_->initialised = true;
@@ -215,6 +217,11 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
     check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps", "");
     check(ERKStepSetMaxStep(mem, options.max_step), "ERKStepSetMaxStep", "");
     check(ERKStepSetInitStep(mem, options.initial_step), "ERKStepSetInitStep", "");
+    // Up to 20 error test failures per step (ARKODE's default: 7, each cutting the step by at
+    // most 0.3): where the cap's face force law has a jump inside a step (a static strength so
+    // large that the face crushes the cap at a vanishing face speed, RobustnessSweep) the
+    // step must shrink by more than 0.3^7 to pass it; CVODE passes it by dropping its order.
+    check(ERKStepSetMaxErrTestFails(mem, 20), "ERKStepSetMaxErrTestFails", "");
     impl_->last_error.clear();
     return;
   }

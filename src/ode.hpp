@@ -1,6 +1,8 @@
 // Internal: RAII owner of a SUNDIALS integrator for the non-stiff problems of this project,
 // with root-finding: CVODE (variable-order Adams-Moulton, fixed-point iteration) or ARKODE's
-// explicit Runge-Kutta stepper (ERKStep, Verner 8(5,6) by default). One object owns
+// explicit Runge-Kutta stepper (ERKStep) with the Verner 8(5,6) or the Dormand-Prince 5(4)
+// table. A one-step method restarts at full order after an event, where CVODE's Adams method
+// climbs back from order 1 over ~10 steps. One object owns
 // one SUNContext, so an object must be used by one thread at a time; reuse it across solves
 // (reset() calls CVodeReInit instead of rebuilding the solver).
 #pragma once
@@ -12,14 +14,18 @@
 
 namespace soilpen::detail {
 
-enum class OdeMethod { cvode_adams, arkode_erk };
+enum class OdeMethod {
+  cvode_adams,
+  arkode_erk,                 ///< Verner 8(5,6)
+  arkode_erk_dormand_prince,  ///< Dormand-Prince 5(4), 7 stages (first same as last)
+};
 
 struct OdeOptions {
   double rel_tol = 1e-10;
   std::vector<double> abs_tol;  ///< one per component
   long max_steps = 20000;       ///< bound on internal steps per solve (never hang)
   double max_step = 0;          ///< 0: unlimited
-  double initial_step = 0;      ///< 0: CVODE's estimate
+  double initial_step = 0;      ///< 0: the integrator's estimate
   int max_order = 0;            ///< CVODE Adams: highest order (0: CVODE's default, 12)
 };
 

@@ -85,7 +85,8 @@ struct CapCoupling {
   double face_station;    // nose station behind the cap
   double body_disc_area;  // annulus of a flat tip not covered by the face
   double stroke;
-  double stud_travel;  // crush at which the stud reaches the capsule
+  double stud_travel;              // crush at which the stud reaches the capsule
+  double face_station_moments[3];  // load moments G_k at face_station (fixed)
 
   CapCoupling(const CapSpec& spec, const NoseGeometry& nose)
       : law(spec),
@@ -95,7 +96,9 @@ struct CapCoupling {
                                          : 0.0),
         stroke(spec.total_stroke_m()),
         stud_travel(spec.stud_travel_threshold_m > 0 ? spec.stud_travel_threshold_m
-                                                     : spec.total_stroke_m()) {}
+                                                     : spec.total_stroke_m()) {
+    nose.load_moments(face_station, face_station_moments);
+  }
 };
 
 struct CapForces {
@@ -211,18 +214,22 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   // at 45 m/s went there).
   int zone_mode = 0;
   auto cap_zone = [&](double) { return zone_mode; };
-  double last_crush_rate = 0;  // Newton's first guess for the next crush rate
+  // Newton's first guess for the crush rate: the rate at the last step end, changed only
+  // there, so that the right-hand side is a function of the state alone within a step (the
+  // root is start-dependent at round-off, and the integrator's extra evaluations for its
+  // interpolant, which the force sampling of a full solve asks for, must not change the
+  // integration: stop_when_cap_settled takes no samples and reports the same cap values).
+  double crush_guess = 0;
   auto cap_forces = [&](const double* y) {
     CapForces f;
     const double z = y[kPath], v = y[kSpeed], crush = y[kCrush];
     if (z < 0) return f;
-    f.crush_rate = crush_rate(*cap, law_, cap_zone(crush), v, last_crush_rate);
-    if (f.crush_rate > 0) last_crush_rate = f.crush_rate;
+    f.crush_rate = crush_rate(*cap, law_, cap_zone(crush), v, crush_guess);
     f.face = cap->face_area * law_.normal_stress(v - f.crush_rate);
     const double body_wet = z - (cap->stroke - crush);  // embedment behind the face station
     if (body_wet >= 0) {
       f.body = cap->body_disc_area * law_.normal_stress(v) +
-               nose_.axial_force_between(law_, cap->face_station,
+               nose_.axial_force_between(law_, cap->face_station, cap->face_station_moments,
                                          std::min(nose_length, cap->face_station + body_wet), v);
     }
     return f;
@@ -304,8 +311,15 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     g[7] = crush - cap->stud_travel;
   };
 
+  // The rigid nose: CVODE's Adams method (two events, a long smooth entry). With the cap:
+  // ARKODE's Dormand-Prince 5(4), which restarts at full order after each of the cap's
+  // events (up to six: zone ends, crush start/stop, body contact, stud, full embedment),
+  // where CVODE's Adams method climbs back from order 1 over ~10 steps each (callgrind, the
+  // settled solves of the reliability's default spec at 35 m/s: 42 -> 9.5 steps and
+  // 0.545 M -> 0.37 M instructions per sample before the cheaper crush-rate root; the full
+  // solves at 35/45/57 m/s 49/53/50 -> 11/12/10 steps).
   thread_local detail::OdeSolver rigid_solver(3, 2, detail::OdeMethod::cvode_adams);
-  thread_local detail::OdeSolver cap_solver(5, 8, detail::OdeMethod::cvode_adams);
+  thread_local detail::OdeSolver cap_solver(5, 8, detail::OdeMethod::arkode_erk_dormand_prince);
   detail::OdeSolver& solver = cap ? cap_solver : rigid_solver;
   detail::OdeOptions ode;
   ode.rel_tol = options.rel_tol;
@@ -325,11 +339,7 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     path_samples.push_back(y[kPath]);
     speed_samples.push_back(y[kSpeed]);
     if (cap) {
-      // Sampling leaves Newton's first guess of the right-hand side alone, so that the
-      // integration does not depend on the samples taken (stop_when_cap_settled takes none).
-      const double guess = last_crush_rate;
       const CapForces f = cap_forces(y);
-      last_crush_rate = guess;
       force_samples.push_back(f.face + f.body);
       face_samples.push_back(f.face);
       crush_samples.push_back(y[kCrush]);
@@ -465,7 +475,17 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
     long steps = 0;
     // A flat nose without a cap is fully embedded at once: the whole run in closed form.
     bool done = try_closed_form_tail(0.0, y_end, false, false), tail_done = done;
-    if (!done) solver.reset(0.0, y0, rhs, roots, ode);
+    if (!done) {
+      // With the cap the face meets the soil at full speed: the crush starts at once from
+      // zero, and the integrator's own first-step estimate, ruled by the absolute floor of the
+      // crush (1e-12 m) against its rate (~10 m/s), is ~1e-14 s, from which the step grows
+      // by at most 100x per step (7 steps to reach the first zone's scale). A hundredth of
+      // the time the face takes to cross the first zone at impact speed is a step on which
+      // the rates change little; the error test rejects and shrinks it if not.
+      detail::OdeOptions first = ode;
+      if (cap) first.initial_step = 0.01 * cap->law.spec().zones[0].stroke_m / impact.velocity_mps;
+      solver.reset(0.0, y0, rhs, roots, first);
+    }
     while (!done) {
       if (++steps > options.max_steps)
         throw NumericalError("trajectory: more than " + std::to_string(options.max_steps) +
@@ -483,6 +503,7 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
       const double* y = solver.state();
       if (cap) {
         const CapForces f = cap_forces(y);
+        if (f.crush_rate > 0) crush_guess = f.crush_rate;
         peak = std::max(peak, f.face + f.body);
         note_face_peak(t, y[kPath], f.face);
       } else {
@@ -531,15 +552,19 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
           done = tail_done = true;
           break;
         }
-        // A kink or a jump in the force law: restart the multistep history here. At a kink
-        // the last step size is a good first one (the solution is as smooth on this side):
-        // half of it. At a cap zone end, where the crush rate jumps, half the last step
-        // failed the order-1 error test down to ~1/500 of it; CVODE's own estimate
-        // (initial_step = 0) saves 6-8 % of the instructions of a cap solve there.
-        const bool zone_end = cap && (step.root_direction[2] > 0 || step.root_direction[3] > 0 ||
-                                      step.root_direction[4] > 0);
+        // A kink or a jump in the force law: restart the integrator here. CVODE (rigid nose,
+        // full embedment): its multistep history restarts at order 1, and half the last step
+        // is a good first one (the solution is as smooth on this side). Dormand-Prince (cap):
+        // a one-step method at full order on a right-hand side that is smooth from here on
+        // (the zone is a mode changed only here), so the last step size is as good a first
+        // one after a zone end as after a kink (the integrator's estimate, ~1e-8 s, cost ~3
+        // steps per restart).
         detail::OdeOptions restart = ode;
-        restart.initial_step = zone_end ? 0.0 : 0.5 * solver.last_step();
+        restart.initial_step = (cap ? 1.0 : 0.5) * solver.last_step();
+        if (cap) {  // the crush rate jumps at a zone end: Newton's first guess from here
+          const double rate = cap_forces(y_end).crush_rate;
+          if (rate > 0) crush_guess = rate;
+        }
         solver.reset(t, y_end, rhs, roots, restart);
       } else if (check_cap_settled(y) && stop_when_settled) {
         reason = StopReason::cap_settled;

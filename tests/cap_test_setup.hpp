@@ -3,6 +3,9 @@
 // trainer-like rigid body carrying it, and the default sand's derived law.
 #pragma once
 
+#include <cmath>
+#include <numbers>
+
 #include "soilpen/cap.hpp"
 #include "soilpen/imitator.hpp"
 #include "soilpen/io.hpp"
@@ -38,6 +41,18 @@ inline const ResistanceLaw& derived_sand_law() {
   static const ResistanceLaw law =
       derive_soil_law(read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml")).law;
   return law;
+}
+
+/// The crush onset speed of a zone: the v* > 0 with A_f sigma_n(v*) = P_s (the zone's static
+/// resistance), A_f = pi D_f^2/4, sigma_n = R + B rho v^2 + C v (the positive root of the
+/// quadratic; 0 when R alone reaches P_s).
+inline double crush_onset_speed(const CapSpec& cap, const ResistanceLaw& soil, int zone) {
+  const double area = 0.25 * std::numbers::pi * cap.face_diameter_m * cap.face_diameter_m;
+  const double ps = CapCrushLaw(cap).static_resistance_zone(zone);
+  const double a = area * soil.inertial_B * soil.density_kg_m3, b = area * soil.linear_Pa_s_per_m;
+  const double c = area * soil.static_Pa - ps;
+  if (c >= 0) return 0;
+  return (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
 }
 
 }  // namespace soilpen::test

@@ -41,8 +41,7 @@ TEST(CapCrushLaw, CrushRateBalancesTheFace) {
   const double area = 0.25 * std::numbers::pi * 0.030 * 0.030;
   for (int zone = 0; zone < 3; ++zone) {
     const double ps = law.static_resistance_zone(zone);
-    const double a = area * soil.inertial_B * soil.density_kg_m3, b = area * soil.linear_Pa_s_per_m;
-    const double v_star = (-b + std::sqrt(b * b + 4 * a * (ps - area * soil.static_Pa))) / (2 * a);
+    const double v_star = test::crush_onset_speed(test::test_cap(), soil, zone);  // face: area
     ASSERT_GT(v_star, 0);
     EXPECT_EQ(law.crush_rate(zone, area, soil, v_star * (1 - 1e-9)), 0.0);
     std::vector<double> speeds;

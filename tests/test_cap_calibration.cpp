@@ -43,27 +43,32 @@ TEST(CapCalibrationThreshold, IsTheCapEnergyAt35ButNeverBelowZero) {
   EXPECT_THROW(calibrated_threshold_J(std::nan("")), NumericalError);
 }
 
-// Caps around the one the seed-6 fit stopped at, k within +-0.1 %: the crush onset at 35
-// m/s. The raw cap energy at 35 m/s goes from 3.6e-10 J through a few 1e-12 J below 0 (8
-// of the 21, measured; the ODE state's round-off, within its tolerance of 1e-9 of the
-// impact energy) to 0 as k rises, yet a calibration started there (one
-// evaluation: the start point) runs, and its threshold is max(0, raw energy). Before the fix
-// the negative threshold made the cap invalid inside the objective and the fit stopped with
-// "NLopt rejected the fit setup: nlopt invalid argument".
+// Caps around the one the seed-6 fit stopped at, k from -0.1 % to +0.15 %: the crush onset
+// at 35 m/s. Under CVODE's Adams method (before the cap solve moved to Dormand-Prince) the
+// raw cap energy there went from 3.6e-10 J through a few 1e-12 J below 0 (the ODE state's
+// round-off, within its tolerance of 1e-9 of the impact energy) to 0 as k rose; the
+// negative threshold made the cap invalid inside the objective and the fit stopped with
+// "NLopt rejected the fit setup: nlopt invalid argument" (the threshold is now
+// max(0, raw energy): IsTheCapEnergyAt35ButNeverBelowZero). Dormand-Prince takes the onset
+// smoothly (9.8e-10 J at -0.1 % down to 7e-24 J at +0.103 %, measured, and exactly 0 beyond). Each
+// cap of the scan calibrates from there (one evaluation: the start point), with that threshold.
 TEST(CapCalibrationThreshold, ACapThatJustFailsToCrushAt35CalibratesWithAThresholdOfZero) {
   CapCalibrationOptions options;
   options.global_evaluations = 1;  // CRS2 evaluates its start point first
   options.local_evaluations = 0;
   options.s1_weight = 0.001;
   options.interior_margins = true;
-  int negative = 0;
-  for (int i = 0; i <= 20; ++i) {
+  int intact = 0, barely = 0;
+  for (int i = 0; i <= 25; ++i) {
     const double k = 3.7534174 * (0.999 + 0.0001 * i);
     const Imitator imitator = seed6_cap(k);
     const double raw =
         PenetrationModel(imitator, test::derived_sand_law()).solve({35, 80}).cap->energy_J;
     EXPECT_LT(raw, 1e-6) << "k = " << k << ": the cap crushes at 35 m/s; the onset moved";
-    if (raw < 0) ++negative;
+    const double impact_energy = 0.5 * imitator.mass_kg * 35 * 35;
+    EXPECT_GE(raw, -1e-9 * impact_energy) << "k = " << k << ": below the ODE's tolerance";
+    if (raw == 0) ++intact;
+    if (raw > 0) ++barely;
     CapCalibration cal;
     ASSERT_NO_THROW(cal = calibrate_cap(imitator, test::derived_sand_law(), options))
         << "k = " << k;
@@ -71,8 +76,9 @@ TEST(CapCalibrationThreshold, ACapThatJustFailsToCrushAt35CalibratesWithAThresho
     EXPECT_TRUE(cal.cap.valid()) << "k = " << k;
     EXPECT_EQ(cal.evaluations, 1);
   }
-  // The scan holds the round-off case the fix is for.
-  EXPECT_GT(negative, 0) << "no cap of the scan ends below 0 J at 35 m/s";
+  // The scan crosses the onset: caps that barely crush and caps left intact.
+  EXPECT_GT(intact, 0);
+  EXPECT_GT(barely, 0);
 }
 
 }  // namespace

@@ -6,7 +6,9 @@
 // 2, tests/test_cli.cpp); a thicker cap (every zone scaled up) never crushes more.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -47,15 +49,31 @@ TEST(ShippedCaps, EnergyBalanceWithinOneInAMillionAndCrushWithinTheStroke) {
   }
 }
 
+// Below the first zone's crush onset speed v* (the face force at the impact speed, the
+// highest it meets, A_f sigma_n(v*) = P_s of zone 0) the cap is left intact, down to 0+;
+// just above it the cap crushes (the fits put v* anywhere from ~2 m/s up: the S2-S6 cap's
+// thin first zone starts crushing at 2.45 m/s). The stop velocity is at most half the
+// impact speed, so that a solve runs at every speed here.
 TEST(ShippedCaps, NoCrushAsTheImpactSpeedGoesToZero) {
   for (const std::string& file : kCaps) {
-    const PenetrationModel model(shipped(file), test::derived_sand_law());
-    for (double v : {1e-3, 0.5, 2.0, 2.5, 3.0, 5.0}) {
-      const TrajectoryResult r = model.solve({v, 80});
+    const Imitator imitator = shipped(file);
+    const PenetrationModel model(imitator, test::derived_sand_law());
+    const double v_star = test::crush_onset_speed(*imitator.cap, test::derived_sand_law(), 0);
+    ASSERT_GT(v_star, 0.01) << file;
+    auto solve = [&](double v) {
+      TrajectoryOptions options;
+      options.stop_velocity_mps = std::min(options.stop_velocity_mps, 0.5 * v);
+      return model.solve({v, 80}, options);
+    };
+    for (double v : {1e-3, 0.01 * v_star, 0.5 * v_star, 0.999 * v_star}) {
+      const TrajectoryResult r = solve(v);
       EXPECT_EQ(r.cap->crush_m, 0) << file << " " << v << " m/s";
       EXPECT_EQ(r.cap->energy_J, 0) << file << " " << v << " m/s";
       EXPECT_FALSE(r.cap->initiated) << file << " " << v << " m/s";
     }
+    const TrajectoryResult r = solve(1.01 * v_star);
+    EXPECT_GT(r.cap->crush_m, 0) << file << " just above the onset, " << 1.01 * v_star << " m/s";
+    std::printf("%s: crush onset at %.3f m/s\n", file.c_str(), v_star);
   }
 }
 

@@ -15,8 +15,8 @@
 //    mm (S1 value 3.03 mm at 45 m/s).
 //    Two alternative caps show the trade: data/imitators/trainer_cap_s1.toml (designed by
 //    hand) meets S1 (2.07-2.43 mm), S3, S4, S5 at 0.20 %; data/imitators/trainer_cap_s2s6.toml
-//    (calibrated with S1 weighted 0.001, fits/cap_trainer_s2s6.json) meets S2 (0.59 %), S3,
-//    S4, S5, S6 (+0.71 J) with the crush ending after 3.4-9.9 mm. The soft derived law is
+//    (calibrated with S1 weighted 0.001, fits/cap_trainer_s2s6.json) meets S2 (0.81 %), S3,
+//    S4, S5, S6 (+3.89 J) with the crush ending after 4.5-38 mm. The soft derived law is
 //    the cause: a flat face on it sees only sigma_n(45 m/s) = 6.4 MPa.
 //  - S6 (deeper cuts raise the margin at 35 m/s) fails for the default (-1.13 J) and for
 //    trainer_cap_s1 (-2.67 J). The cuts thin every zone's ligament (t - d), so under the
@@ -25,13 +25,14 @@
 //    crushable, and a zone near its limit then crawls: a 10 % overstress needs
 //    (v_c/(2 D_i D))^(1/4) = 0.1 in the Cowper-Symonds law, v_c ~ 0.09 m/s. S6 is met only
 //    with a short thick zone 3 intact at 35 m/s and a long crush beyond S1's 2.5 mm
-//    (trainer_cap_s2s6: ligaments 1.41, 1.47, 1.90 mm; zone 3, 0.22 mm long, intact at 35 m/s).
+//    (trainer_cap_s2s6: ligaments 0.25, 1.63, 1.69 mm; zone 3, 0.16 mm long, intact at 35 m/s).
 //  - Why the S2-S6 cap is not the default: its first fit (2026-12-16) had its margin from 45
 //    m/s in a zone crushed with little reserve, P(no initiation) 0.017 at 45 m/s (crude MC,
-//    2000 samples, seed 1). Its refit of 2026-12-17 (after the model's numerics changed) gives
-//    0.0035 (0.0014-0.0072) at 45 m/s and 0.47 at 35 m/s, against 0.0065 (0.0035-0.011) and
-//    0.406 for the default (the default before 2026-12-17: 0.0045 and 0.365). The choice is
-//    the project lead's.
+//    2000 samples, seed 1). Refitted twice on 2026-12-17 (after the model's numerics changed:
+//    dc70e11, then the Dormand-Prince cap solve) it is another cap each time; the present one
+//    gives 0.003 (0.0011-0.0065) at 45 m/s and 0.52 at 35 m/s, against 0.0065 (0.0035-0.011)
+//    and 0.406 for the default (the default before 2026-12-17: 0.0045 and 0.365). The choice
+//    is the project lead's.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -66,7 +66,8 @@ SolveRecord solve_recorded(OdeMethod method, bool lean) {
 }  // namespace
 
 TEST(OdeLeanVector, BitIdenticalToSundialsSerialVector) {
-  for (const OdeMethod method : {OdeMethod::cvode_adams, OdeMethod::arkode_erk}) {
+  for (const OdeMethod method :
+       {OdeMethod::cvode_adams, OdeMethod::arkode_erk, OdeMethod::arkode_erk_dormand_prince}) {
     const SolveRecord stock = solve_recorded(method, false);
     const SolveRecord lean = solve_recorded(method, true);
     EXPECT_GT(stock.roots, 5);  // the restarts are exercised

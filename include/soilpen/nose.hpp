@@ -61,7 +61,7 @@ class NoseGeometry {
   double nose_length_m() const { return nose_length_; }
   /// The rings, tip to shoulder. A flat (or blunt tabulated) tip is the first element, a disc
   /// at s = 0 with sin_beta = 1, normal_weight = area = pi r0^2, friction_weight = 0.
-  const std::vector<SurfaceElement>& elements() const { return elements_; }
+  const std::vector<SurfaceElement>& elements() const { return *elements_; }
 
   /// Profile radius at axial distance s from the tip (body radius beyond the nose).
   double profile_radius(double s_m) const;
@@ -85,6 +85,10 @@ class NoseGeometry {
   /// the tip; the tip disc, if any, is not included), all of it wetted, at axial speed v.
   double axial_force_between(const ResistanceLaw& law, double s_from_m, double s_to_m,
                              double speed_mps) const;
+  /// The same with the load moments at s_from given (load_moments(s_from_m, g_from)), for a
+  /// caller whose s_from is fixed (the cap's face station): bit-identical, one lookup fewer.
+  double axial_force_between(const ResistanceLaw& law, double s_from_m, const double g_from[3],
+                             double s_to_m, double speed_mps) const;
   /// The cumulative load moments G_0, G_1, G_2 at embedment z (the tip disc not included),
   /// as used by axial_force_fast: constant (the whole nose) for z >= nose length.
   void load_moments(double embedment_m, double g[3]) const { moments_at(embedment_m, g); }
@@ -98,7 +102,9 @@ class NoseGeometry {
   double nose_length_;
   double friction_;
   NoseProfile profile_;
-  std::vector<SurfaceElement> elements_;
+  // Immutable once built, and independent of the friction: shared by copies (with_friction,
+  // the Monte Carlo's per-sample models) instead of copied (~30 k instructions a sample).
+  std::shared_ptr<const std::vector<SurfaceElement>> elements_;
   // Hermite table of the cumulative load moments G_k(z), k = 0, 1, 2, over the nose length:
   // values at the nodes and the exact load densities dG_k/dz on each side of a node (they
   // differ only at the corners of a tabulated profile). Cubic Hermite interpolation makes the
