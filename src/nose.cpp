@@ -389,10 +389,11 @@ NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
 }
 
 void NoseGeometry::build_moment_table() {
-  moment_nodes_.clear();
+  auto nodes = std::make_shared<std::vector<MomentNode>>();
+  moment_nodes_ = nodes;
   if (nose_length_ <= 0) return;
   if (!quadrature_) quadrature_ = std::make_shared<const MomentQuadrature>(make_quadrature());
-  moment_nodes_.reserve(quadrature_->nodes.size());
+  nodes->reserve(quadrature_->nodes.size());
   const double mu = friction_;
   for (const MomentParts& p : quadrature_->nodes) {
     MomentNode node{};
@@ -402,18 +403,19 @@ void NoseGeometry::build_moment_table() {
       node.density_left[k] = p.left_normal[k] + mu * p.left_friction[k];
       node.density_right[k] = p.right_normal[k] + mu * p.right_friction[k];
     }
-    moment_nodes_.push_back(node);
+    nodes->push_back(node);
   }
 }
 
 void NoseGeometry::moments_at(double z, double g[3]) const {
   g[0] = g[1] = g[2] = 0;
-  if (moment_nodes_.empty() || !(z > 0)) return;
-  if (z >= moment_nodes_.back().s) {
-    for (int k = 0; k < 3; ++k) g[k] = moment_nodes_.back().g[k];
+  const std::vector<MomentNode>& nodes = *moment_nodes_;
+  if (nodes.empty() || !(z > 0)) return;
+  if (z >= nodes.back().s) {
+    for (int k = 0; k < 3; ++k) g[k] = nodes.back().g[k];
     return;
   }
-  const auto it = std::upper_bound(moment_nodes_.begin(), moment_nodes_.end(), z,
+  const auto it = std::upper_bound(nodes.begin(), nodes.end(), z,
                                    [](double x, const MomentNode& n) { return x < n.s; });
   const MomentNode& hi = *it;
   const MomentNode& lo = *(it - 1);
@@ -504,7 +506,7 @@ double NoseGeometry::axial_force_fast(const ResistanceLaw& law, double embedment
   if (!(speed_mps > 0) || !(embedment_m >= 0)) return 0;
   const double v = speed_mps;
   double force = tip_disc_weight_ * law.normal_stress(v);
-  if (moment_nodes_.empty() || embedment_m == 0) return force;
+  if (moment_nodes_->empty() || embedment_m == 0) return force;
   double g[3];
   moments_at(embedment_m, g);
   const double g0 = g[0], g1 = g[1], g2 = g[2];

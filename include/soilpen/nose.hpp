@@ -115,7 +115,10 @@ class NoseGeometry {
     double density_left[3];
     double density_right[3];
   };
-  std::vector<MomentNode> moment_nodes_;
+  // Rebuilt (a new vector) for each friction and shared by copies of the same friction, so
+  // that with_friction does not first copy the table it replaces.
+  std::shared_ptr<const std::vector<MomentNode>> moment_nodes_ =
+      std::make_shared<const std::vector<MomentNode>>();
   // The friction enters the load moments linearly: with the normal and the friction part of
   // the density 2 pi r (r' + mu) sin^k(beta), G_k = N_k + mu F_k, and so the node densities.
   // The two parts are tabulated once per nose shape (stations, Gauss quadrature) and shared by

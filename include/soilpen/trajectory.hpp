@@ -2,39 +2,46 @@
 // straight path into the soil, decelerated by the nose force and driven by gravity,
 //     m dv/dt = -F(z, v) + m g sin(theta),   dz/dt = v,   dW/dt = F v,
 // z the path length of the tip below the surface, W the work done on the soil. Vertical
-// depth = z sin(theta). Integrated with SUNDIALS CVODE; root-finding stops it at the stop
-// velocity (2.5 m/s by default, as in the study's FE runs), and restarts the integrator at
-// the force kink where the nose becomes fully embedded. t_max bounds the physical time.
+// depth = z sin(theta). Integrated with SUNDIALS: CVODE's Adams method for the rigid nose,
+// ARKODE's Dormand-Prince 5(4) with the cap (its many events favour a one-step method, see
+// below); root-finding stops it at the stop velocity (2.5 m/s by default, as in the study's
+// FE runs), and restarts the integrator at the force kink where the nose becomes fully
+// embedded (and at the cap's events). t_max bounds the physical time.
 // From full embedment on (the cap no longer crushing) the force is c0 + c1 v + c2 v^2 and
 // the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail), so
-// CVODE integrates only the entry (and the crush). Cost at 45 m/s, 80 deg (callgrind, the
-// default rel_tol 1e-9, per solve): rigid 55 steps, 0.60 M instructions; with the cap 54
-// steps, 0.78 M (35 / 57 m/s: 0.71 M / 0.64 M). Before session 5 the cap solve took 86 steps,
-// 1.26 M (1.84 M before the lean vector operations of src/ode.cpp): the cap zone was taken
-// from the crush inside the right-hand side, so a trial step across a zone end saw the next
-// zone's load jump and CVODE cut its step by error test failures to ~1e-13 s before it could
-// cross (19 steps at 45 m/s); the zone is now a mode changed at the zone-end roots only, and
-// a restart there takes CVODE's own first-step estimate. The reliability's limit state stops
-// where the cap has settled (TrajectoryOptions::stop_when_cap_settled): 0.43 M at 45 m/s, and
-// 0.427 M per sample of the default spec with the model set-up (was 1.194 M; the sampled
-// friction's load-moment table combines parts tabulated once, nose.hpp). On the 2-core
-// Xeon 2.0 GHz of the benchmarks the IPC is ~1-1.5 (the README's Benchmarks has the tools/bench
-// medians with the load they were measured at). The 50 / 100 us targets are not met: most of
-// it is inside CVODE, at ~9-11 k instructions per step of per-step machinery for a 3-5 state
-// system (Nordsieck prediction, fixed-point corrector, error test, root check). Tried and not
-// adopted: CVODE's maximum order 3, 5 or 8 instead of 12 (the same steps and instructions within
-// 1.5 % for the settled cap solves at 35/45/57 m/s: the crush phase stays at low order); a
-// fixed first step of 1e-9 or 1e-8 s instead of CVODE's estimate (8e-15 s with the cap, 7e-13 s
-// rigid) saves 3-5 % (arbitrary, and 1e-9 s costs the rigid run at 45 m/s 8 more steps). The
-// rigid step count is set by CVODE's order and
-// step-size ramp from the tip's first contact rather than by the tolerance (43 steps even at
-// rel_tol 1e-6). CVODE's Adams method against ARKODE's ERK at
-// equal accuracy: whole run before the closed-form tail, 117 vs 138 steps, 206 vs 405 us
-// (rel_tol 1e-8, Verner 8(5,6)); entry only with the cap, 1.55 M vs 2.65 M (Dormand-Prince
-// 5(4)) and 3.66 M (Verner) instructions (CVODE at rel_tol 1e-8; before the zone mode). For the
-// rigid nose alone Dormand-Prince 5(4) took 0.61 M at rel_tol 1e-8 (depth within 1.2e-8 of the
-// reference), 24 % below CVODE at 1e-8 and 32 % below 1e-9: measured, not adopted (the cap
-// solve, which bounds the Monte Carlo, would not gain).
+// the integrator takes only the entry (and the crush).
+// Cost at 45 m/s, 80 deg (callgrind, the default rel_tol 1e-9, per solve in a loop): rigid
+// 55 CVODE steps, 0.64 M instructions (35 / 57 m/s: 0.69 M / 0.62 M); with the cap 12
+// Dormand-Prince steps, 0.52 M (35 / 57 m/s: 0.48 M / 0.48 M). The reliability's limit state
+// stops where the cap has settled (TrajectoryOptions::stop_when_cap_settled): 0.289 M
+// instructions per sample of the default spec with the model set-up, ~10 steps.
+// History of the cap solve: on CVODE it took 86 steps, 1.26 M (1.84 M before the lean vector
+// operations of src/ode.cpp), then 53 steps, 0.79 M once the cap zone became a mode changed at
+// the zone-end roots only (taking it from the crush inside the right-hand side put the next
+// zone's load jump inside trial steps, and CVODE cut its step to ~1e-13 s by error test
+// failures before it could cross). Most of that was CVODE restarting at order 1 after each of
+// the cap's events (zone ends, crush start/stop, body contact, stud, full embedment), ~10
+// steps each from a first step of ~1e-8 s (1e-14 s at the first contact, where the crush
+// starts from 0 at ~10 m/s against its 1e-12 m floor). Dormand-Prince restarts at full order
+// with the last step size, and starts from 1/100 of the first zone's crossing time: 42 -> ~10
+// steps per Monte Carlo sample. (Measured on the earlier cap solve and not adopted then:
+// ERK against CVODE at equal accuracy, 1.55 M vs 2.65 M instructions, when restarts took the
+// integrators' own tiny first-step estimates.)
+// The rigid nose stays on CVODE: its step count is set by the order and step-size ramp from
+// the tip's first contact (43 steps even at rel_tol 1e-6) plus ~27 accuracy-limited steps at
+// order 6-7; Dormand-Prince with a first step of 1e-7 s took 25 steps and 0.44 M at 45 m/s
+// but was 1e-7 relative off the rel_tol 1e-12 depth (CVODE: 3e-9), measured and not adopted.
+// The 50 / 100 us targets are not met on the 2-core Xeon 2.0 GHz of the benchmarks (IPC
+// ~1-1.5; the README's Benchmarks has the tools/bench medians with the load they were
+// measured at): most of a rigid solve is CVODE's per-step machinery, ~9-11 k instructions a
+// step for 3 states (Nordsieck prediction, fixed-point corrector, error test, root check).
+// Tried and not adopted for Dormand-Prince: ARKODE's cubic Hermite interpolant instead of its
+// degree-4 default (no extra right-hand side per interpolated step): 0.24 M instead of 0.30 M
+// per Monte Carlo sample, but the full solve's interpolated force samples were then up to
+// 8e-7 of the peak off the rel_tol 1e-12 run (degree 4: 2.6e-8), and Lagrange
+// interpolation was worse (cap energy 1.2e-4 off). Tried and not adopted on CVODE: maximum order 3,
+// 5 or 8 instead of 12 (the same steps within 1.5 %); a fixed first step of 1e-9 or 1e-8 s (3-5 %,
+// and 1e-9 s costs the rigid run at 45 m/s 8 more steps).
 #pragma once
 
 #include <optional>
@@ -59,11 +66,11 @@ struct TrajectoryOptions {
   double stop_velocity_mps = 2.5;  ///< 0 allowed only when the law has static strength
   double t_max_s = 0.020;
   double gravity_mps2 = 9.80665;
-  /// CVODE's relative tolerance, checked by the convergence study of
+  /// The integrator's relative tolerance, checked by the convergence study of
   /// TrajectoryConvergence.DefaultToleranceAgainstTightReference (trainer, dry sand, 80 deg,
   /// 35/45/57 m/s, with and without the cap, rel_tol 1e-6 ... 1e-12): at 1e-9 depth, soil work
-  /// and cap energy are within 3e-9 of the rel_tol 1e-12 answer (required: 1e-6). 1e-8 also
-  /// meets it (<= 1e-7, 8-18 % fewer instructions) but flips the knife-edge model choice of
+  /// and cap energy are within 1e-8 of the rel_tol 1e-12 answer (rigid: 3e-9; required: 1e-6). 1e-8
+  /// also meets it (<= 1e-7, 8-18 % fewer instructions) but flips the knife-edge model choice of
   /// Diagnose.ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion, so it stays 1e-9;
   /// 1e-7 fails it outright (energy balance 8.4e-7 and soil work off by 8e-7 at 35 m/s).
   double rel_tol = 1e-9;
