@@ -103,10 +103,28 @@ int lean_linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
   const sunindextype n = NV_LENGTH_S(z);
   realtype* zd = NV_DATA_S(z);
   const realtype* x0 = NV_DATA_S(X[0]);
+  // Element by element, the same operations in the same order (z_j = c0 x0_j, then + c_i x_ij
+  // for i = 1, 2, ...) with the sum in a register, unless z is one of X_1, X_2, ...: then
+  // vector by vector as in SUNDIALS, where the first pass has already overwritten that X_i.
+  constexpr int kMaxVectors = 16;
+  const realtype* xd[kMaxVectors];
+  bool aliased = nvec > kMaxVectors;
+  for (int i = 1; i < nvec && !aliased; ++i) {
+    xd[i] = NV_DATA_S(X[i]);
+    aliased = xd[i] == zd;
+  }
+  if (!aliased) {
+    for (sunindextype j = 0; j < n; ++j) {
+      realtype sum = c[0] * x0[j];
+      for (int i = 1; i < nvec; ++i) sum += c[i] * xd[i][j];
+      zd[j] = sum;
+    }
+    return 0;
+  }
   for (sunindextype j = 0; j < n; ++j) zd[j] = c[0] * x0[j];
   for (int i = 1; i < nvec; ++i) {
-    const realtype* xd = NV_DATA_S(X[i]);
-    for (sunindextype j = 0; j < n; ++j) zd[j] += c[i] * xd[j];
+    const realtype* x = NV_DATA_S(X[i]);
+    for (sunindextype j = 0; j < n; ++j) zd[j] += c[i] * x[j];
   }
   return 0;
 }
