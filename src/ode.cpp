@@ -223,6 +223,12 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
       check(ERKStepSetTableNum(mem, method_ == OdeMethod::arkode_erk ? ARKODE_VERNER_8_5_6
                                                                      : ARKODE_DORMAND_PRINCE_7_4_5),
             "ERKStepSetTableNum", "");
+      // Up to 20 error test failures per step (ARKODE's default: 7, each cutting the step by
+      // at most 0.3): where the cap's face force law has a jump inside a step (a static
+      // strength so large that the face crushes the cap at a vanishing face speed,
+      // RobustnessSweep) the step must shrink by more than 0.3^7 to pass it; CVODE passes it
+      // by dropping its order. ERKStepReInit keeps the options set here.
+      check(ERKStepSetMaxErrTestFails(mem, 20), "ERKStepSetMaxErrTestFails", "");
       if (root_count_ > 0)
         check(ERKStepRootInit(mem, root_count_, Impl::root_trampoline), "ERKStepRootInit", "");
       impl_->initialised = true;
@@ -235,11 +241,6 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
     check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps", "");
     check(ERKStepSetMaxStep(mem, options.max_step), "ERKStepSetMaxStep", "");
     check(ERKStepSetInitStep(mem, options.initial_step), "ERKStepSetInitStep", "");
-    // Up to 20 error test failures per step (ARKODE's default: 7, each cutting the step by at
-    // most 0.3): where the cap's face force law has a jump inside a step (a static strength so
-    // large that the face crushes the cap at a vanishing face speed, RobustnessSweep) the
-    // step must shrink by more than 0.3^7 to pass it; CVODE passes it by dropping its order.
-    check(ERKStepSetMaxErrTestFails(mem, 20), "ERKStepSetMaxErrTestFails", "");
     impl_->last_error.clear();
     return;
   }

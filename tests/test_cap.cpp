@@ -41,7 +41,8 @@ TEST(CapCrushLaw, CrushRateBalancesTheFace) {
   const double area = 0.25 * std::numbers::pi * 0.030 * 0.030;
   for (int zone = 0; zone < 3; ++zone) {
     const double ps = law.static_resistance_zone(zone);
-    const double v_star = test::crush_onset_speed(test::test_cap(), soil, zone);  // face: area
+    // test_cap's face is the 30 mm disc of `area`.
+    const double v_star = test::crush_onset_speed(test::test_cap(), soil, zone);
     ASSERT_GT(v_star, 0);
     EXPECT_EQ(law.crush_rate(zone, area, soil, v_star * (1 - 1e-9)), 0.0);
     std::vector<double> speeds;
