@@ -10,10 +10,10 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "soilpen/io.hpp"
 #include "soilpen/uncertainty.hpp"
+#include "worker_pool.hpp"
 
 namespace soilpen {
 
@@ -83,42 +83,46 @@ double beta_quantile(double p, double a, double b) {
 
 ThreadEvaluator::ThreadEvaluator(int threads) : threads_(threads) {
   if (threads < 1) throw std::invalid_argument("threads: expected >= 1");
+  pool_ = std::make_unique<detail::WorkerPool>(threads);
 }
+
+ThreadEvaluator::~ThreadEvaluator() = default;
 
 std::vector<Evaluation> ThreadEvaluator::evaluate(std::uint64_t count, int dimension,
                                                   const PointFunction& point,
                                                   const LimitStateFunction& g) const {
   std::vector<Evaluation> out(count);
-  // Small chunks taken from a shared counter: balance without changing what is computed
-  // (each result lands at its own index).
-  constexpr std::uint64_t kChunk = 8;
+  // Chunks of up to 8 points from a shared counter, shrinking to 1 towards the end of the
+  // batch (a quarter of the remainder per thread): balance within about one point's solve,
+  // without changing what is computed (each result lands at its own index).
+  constexpr std::uint64_t kMaxChunk = 8;
+  const std::uint64_t share = 4 * static_cast<std::uint64_t>(threads_);
   std::atomic<std::uint64_t> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
-  auto work = [&] {
+  const std::function<void()> work = [&] {
     std::vector<double> u(dimension);
     try {
-      for (;;) {
-        const std::uint64_t begin = next.fetch_add(kChunk);
-        if (begin >= count || failed) break;
-        const std::uint64_t end = std::min(count, begin + kChunk);
-        for (std::uint64_t i = begin; i < end; ++i) {
+      std::uint64_t begin = next.load(std::memory_order_relaxed);
+      while (begin < count && !failed) {
+        const std::uint64_t chunk =
+            std::clamp<std::uint64_t>((count - begin) / share, 1, kMaxChunk);
+        if (!next.compare_exchange_weak(begin, begin + chunk, std::memory_order_relaxed))
+          continue;  // begin now holds the counter's current value
+        for (std::uint64_t i = begin; i < begin + chunk; ++i) {
           point(i, u);
           out[i] = evaluate_one(g, u);
         }
+        begin = next.load(std::memory_order_relaxed);
       }
     } catch (...) {  // anything but a NumericalError is a bug or bad input: stop and rethrow
       if (!failed.exchange(true)) error = std::current_exception();
     }
   };
-  const int n = static_cast<int>(
-      std::min<std::uint64_t>(static_cast<std::uint64_t>(threads_), (count + kChunk - 1) / kChunk));
-  if (n <= 1) {
+  if (threads_ <= 1 || count <= 1) {
     work();
   } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < n; ++t) pool.emplace_back(work);
-    for (auto& th : pool) th.join();
+    pool_->run(work);
   }
   if (error) std::rethrow_exception(error);
   return out;

@@ -40,6 +40,10 @@
 
 namespace soilpen {
 
+namespace detail {
+class WorkerPool;  // src/worker_pool.hpp
+}
+
 /// g(u); failure when g < 0. May throw NumericalError (a solver failure).
 using LimitStateFunction = std::function<double(std::span<const double>)>;
 
@@ -76,16 +80,24 @@ class Evaluator {
   virtual bool is_root() const { return true; }
 };
 
-/// std::thread workers in this process, each taking fixed chunks of the batch.
+/// Threads of this process: threads - 1 workers that live as long as the evaluator, and the
+/// calling thread. They take the points of a batch in chunks from a shared counter (8 at a
+/// time, fewer towards the end of the batch so that no thread is left idle for long); each
+/// result lands at its own index, so the split does not change what is computed. One
+/// evaluate() at a time on one evaluator (a concurrent call waits).
 class ThreadEvaluator : public Evaluator {
  public:
   explicit ThreadEvaluator(int threads = 1);
+  ~ThreadEvaluator() override;
+  ThreadEvaluator(const ThreadEvaluator&) = delete;
+  ThreadEvaluator& operator=(const ThreadEvaluator&) = delete;
   std::vector<Evaluation> evaluate(std::uint64_t count, int dimension, const PointFunction& point,
                                    const LimitStateFunction& g) const override;
   int threads() const override { return threads_; }
 
  private:
   int threads_;
+  std::unique_ptr<detail::WorkerPool> pool_;
 };
 
 /// An evaluator that splits each batch over the MPI ranks (contiguous index ranges), threads
