@@ -28,20 +28,23 @@ void require_all_finite(const std::vector<double>& values, const char* what) {
   }
 }
 
-// One pass of the J211 biquad over `samples`, in place, started from steady state at the
-// first sample of the pass (as if that value had been applied forever).
+// One pass of the J211 biquad over [first, last) (forward or reverse iterators), in place,
+// started from steady state at `level` (as if that value had been applied forever).
 //
 // The biquad's DC gain is exactly 1 (a0 + a1 + a2 = 1 - b1 - b2 = 4 wa^2 / (1 + sqrt2 wa +
-// wa^2)), so filtering x is the same as filtering the deviation d = x - x_first from a zero
-// state and adding x_first back. Working on the deviation makes a constant input come out
-// bit-for-bit constant, which the direct form with y[-1] = y[-2] = x_first does not quite
-// achieve in floating point (the poles sit close to z = 1 and amplify rounding).
-void biquad_pass_from_steady_state(std::vector<double>& samples, const CfcCoefficients& c) {
-  if (samples.empty()) return;
-  const double level = samples.front();
+// wa^2)), so filtering x is the same as filtering the deviation d = x - level from a zero
+// state and adding level back. Working on the deviation makes a constant input come out
+// bit-for-bit constant, which the direct form with y[-1] = y[-2] = level does not quite
+// achieve in floating point (the poles sit close to z = 1 and amplify rounding); it also
+// means that leading samples equal to `level` leave the state exactly zero, so a pass may
+// skip them.
+template <class Iterator>
+void biquad_pass_from_steady_state(Iterator first, Iterator last, double level,
+                                   const CfcCoefficients& c) {
   double x1 = 0, x2 = 0;  // previous two input deviations
   double y1 = 0, y2 = 0;  // previous two output deviations
-  for (double& sample : samples) {
+  for (; first != last; ++first) {
+    double& sample = *first;
     const double x0 = sample - level;
     const double y0 = c.a0 * x0 + c.a1 * x1 + c.a2 * x2 + c.b1 * y1 + c.b2 * y2;
     x2 = x1;
@@ -80,33 +83,41 @@ CfcCoefficients cfc_coefficients(double cfc, double dt_s) {
   return c;
 }
 
-std::vector<double> cfc_filter(const std::vector<double>& signal, double dt_s,
+std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
                                const CfcFilterOptions& options) {
   if (!options.valid() || !std::isfinite(options.cfc) || !std::isfinite(options.pad_s)) {
     throw std::invalid_argument("CFC filter options: need finite cfc > 0 and pad_s >= 0");
   }
   const CfcCoefficients coefficients = cfc_coefficients(options.cfc, dt_s);
-  require_all_finite(signal, "signal");
+  for (std::size_t i = 0; i < signal.size(); ++i) {
+    if (!std::isfinite(signal[i])) {
+      throw std::invalid_argument("signal has a non-finite value at index " + std::to_string(i));
+    }
+  }
   if (signal.empty()) return {};
 
   // Pad each end with its end value so the filter sees a level continuing outside the record
-  // instead of a jump to zero (J211-1 recommends >= 10 ms of pre/post data).
+  // instead of a jump to zero (J211-1 recommends >= 10 ms of pre/post data). Forward then
+  // backward: the phase shifts cancel (zero phase) and the magnitude response is squared,
+  // |H|^2 = 1 / (1 + (tan(w T/2) / wa)^4).
+  // Only the signal and the trailing pad are stored: the forward pass from steady state at
+  // the first value leaves the leading pad (all equal to it) exactly at that value, and the
+  // backward pass's output over the leading pad is cut off, its last step, so neither pass
+  // needs it (bit-identical to filtering the whole padded record).
   const auto pad_count = static_cast<std::size_t>(std::llround(options.pad_s / dt_s));
   std::vector<double> work;
-  work.reserve(signal.size() + 2 * pad_count);
-  work.insert(work.end(), pad_count, signal.front());
+  work.reserve(signal.size() + pad_count);
   work.insert(work.end(), signal.begin(), signal.end());
   work.insert(work.end(), pad_count, signal.back());
+  biquad_pass_from_steady_state(work.begin(), work.end(), signal.front(), coefficients);
+  biquad_pass_from_steady_state(work.rbegin(), work.rend(), work.back(), coefficients);
+  work.resize(signal.size());
+  return work;
+}
 
-  // Forward then backward: the phase shifts cancel (zero phase) and the magnitude response
-  // is squared, |H|^2 = 1 / (1 + (tan(w T/2) / wa)^4).
-  biquad_pass_from_steady_state(work, coefficients);
-  std::reverse(work.begin(), work.end());
-  biquad_pass_from_steady_state(work, coefficients);
-  std::reverse(work.begin(), work.end());
-
-  return {work.begin() + static_cast<std::ptrdiff_t>(pad_count),
-          work.begin() + static_cast<std::ptrdiff_t>(pad_count + signal.size())};
+std::vector<double> cfc_filter(const std::vector<double>& signal, double dt_s,
+                               const CfcFilterOptions& options) {
+  return cfc_filter(std::span<const double>(signal), dt_s, options);
 }
 
 std::vector<double> resample_uniform(const std::vector<double>& t, const std::vector<double>& x,

@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -333,6 +334,15 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   const double dt = 1.0 / options.sample_rate_hz;
   std::vector<double> t_samples, path_samples, speed_samples, force_samples;
   std::vector<double> face_samples, crush_samples, cap_energy_samples;
+  if (!(cap && options.stop_when_cap_settled)) {
+    // The grid up to t_max and the stop sample (growing by push_back costs ~8 reallocations
+    // of each history at the default 20 ms and 10 kHz).
+    const auto expected = static_cast<std::size_t>(std::min(options.t_max_s / dt, 1e6)) + 2;
+    for (auto* h : {&t_samples, &path_samples, &speed_samples, &force_samples})
+      h->reserve(expected);
+    if (cap)
+      for (auto* h : {&face_samples, &crush_samples, &cap_energy_samples}) h->reserve(expected);
+  }
   CapResult cap_result;
   auto record = [&](double t, const double* y) {
     t_samples.push_back(t);
@@ -611,8 +621,7 @@ TrajectoryResult PenetrationModel::solve(const ImpactConditions& impact,
   // CFC filter on the uniformly sampled forces (without an off-grid stop sample).
   const std::size_t uniform_count = force_samples.size() - (off_grid_stop_sample ? 1 : 0);
   auto filter_uniform = [&](const std::vector<double>& samples) {
-    return cfc_filter(std::vector<double>(samples.begin(), samples.begin() + uniform_count), dt,
-                      options.filter);
+    return cfc_filter(std::span<const double>(samples.data(), uniform_count), dt, options.filter);
   };
   const std::vector<double> filtered =
       stop_when_settled ? std::vector<double>{} : filter_uniform(force_samples);

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -235,7 +236,8 @@ TEST(CfcFilter, NonzeroEndsAreNotPulledTowardZero) {
 }
 
 TEST(CfcFilter, EmptySignalGivesEmptyResult) {
-  EXPECT_TRUE(cfc_filter({}, kDt_s).empty());
+  EXPECT_TRUE(cfc_filter(std::vector<double>{}, kDt_s).empty());
+  EXPECT_TRUE(cfc_filter(std::span<const double>{}, kDt_s).empty());
 }
 
 TEST(CfcFilter, RejectsBadArguments) {

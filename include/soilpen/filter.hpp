@@ -10,6 +10,7 @@
 // -17.6 dB at 3.33 CFC. Step response: 3.4 % overshoot and an equal pre-shoot (zero phase).
 #pragma once
 
+#include <span>
 #include <vector>
 
 namespace soilpen {
@@ -36,6 +37,8 @@ struct CfcFilterOptions {
 /// std::invalid_argument on invalid options, dt_s <= 0, too coarse sampling (see
 /// cfc_coefficients) or a non-finite sample. An empty signal gives an empty result.
 std::vector<double> cfc_filter(const std::vector<double>& signal, double dt_s,
+                               const CfcFilterOptions& options = {});
+std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
                                const CfcFilterOptions& options = {});
 
 /// Resamples (t_i, x_i) (t strictly increasing) at a fixed period by linear interpolation, at
