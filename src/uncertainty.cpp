@@ -6,8 +6,10 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -406,6 +408,34 @@ const Imitator& require_cap(const Imitator& imitator, const std::string& file) {
 
 }  // namespace
 
+namespace {
+
+std::uint64_t next_model_id() {
+  static std::atomic<std::uint64_t> next{1};
+  return next++;
+}
+
+// The nominal model of limit state `id` (a CapLimitState and its copies, which share its
+// imitator and law) as this thread's own object, built on the thread's first use. Copies of
+// one PenetrationModel share its nose rings and tables through shared_ptr, whose reference
+// counts sit in the cache lines of the vectors' headers; with every sample copying the model
+// on two threads, those lines bounced between the cores: 2 threads took ~9 % more CPU per
+// sample than two separate processes, 22.4 s against 19.6 s per 400 k samples of the default
+// spec with a model per thread (three alternating runs each). Results are bit-identical
+// (with_imitator gives what a new model gives, TrajectoryModelReuse).
+const PenetrationModel& thread_model(std::uint64_t id, const Imitator& imitator,
+                                     const ResistanceLaw& law) {
+  thread_local std::uint64_t model_id = 0;
+  thread_local std::unique_ptr<PenetrationModel> model;
+  if (model_id != id) {
+    model = std::make_unique<PenetrationModel>(imitator, law);
+    model_id = id;
+  }
+  return *model;
+}
+
+}  // namespace
+
 CapLimitState::CapLimitState(const UncertaintySpec& spec, TrajectoryOptions options)
     : CapLimitState(spec, read_imitator(spec.imitator_file),
                     cached_soil_law(read_soil(spec.soil_file)).law, options) {}
@@ -416,7 +446,8 @@ CapLimitState::CapLimitState(const UncertaintySpec& spec, const Imitator& imitat
       imitator_(require_cap(imitator, spec.imitator_file.string())),
       law_(law),
       options_(options),
-      nominal_model_(imitator_, law_) {
+      model_id_(next_model_id()) {
+  thread_model(model_id_, imitator_, law_);  // checks the imitator and law here, not per sample
   options_.record_history = false;
   options_.use_cap = true;
   // g reads the cap energy alone: end each solve where the cap has settled (bit-identical
@@ -487,7 +518,8 @@ double CapLimitState::margin(const PhysicalInputs& x) const {
   if (!impact.valid())
     throw NumericalError("limit state: sampled impact outside velocity > 0, angle (0, 90]");
   // Bit-identical to PenetrationModel(imitator, law), without rebuilding the nose's rings.
-  const PenetrationModel model = nominal_model_.with_imitator(imitator, law);
+  const PenetrationModel model =
+      thread_model(model_id_, imitator_, law_).with_imitator(imitator, law);
   const TrajectoryResult result = model.solve(impact, options_);
   return result.cap->margin_J;
 }

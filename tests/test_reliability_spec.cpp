@@ -3,12 +3,15 @@
 #include <gsl/gsl_cdf.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "soilpen/io.hpp"
+#include "soilpen/reliability.hpp"
 #include "soilpen/table.hpp"
 #include "soilpen/uncertainty.hpp"
 #include "test_support.hpp"
@@ -199,6 +202,54 @@ TEST(UncertaintyLimitState, MedianPointIsTheDirectSolveAtTheMedians) {
   // At the medians of the 35 m/s charge the margin is near zero: the threshold was
   // calibrated as the cap energy at 35 m/s (the medians differ a little from the nominals).
   EXPECT_LT(std::abs(g(u0)), 1.0);
+}
+
+// Each thread keeps its own copy of a limit state's nominal model (src/uncertainty.cpp
+// thread_model). Two limit states with different noses, evaluated in turn on one thread and
+// on two threads, give each its own margins, bit-identical to a limit state used alone.
+TEST(UncertaintyLimitState, LimitStatesWithDifferentNosesDoNotShareAModel) {
+  const UncertaintySpec spec = read_uncertainty_spec(kDefaultSpec);
+  const ResistanceLaw law = cached_soil_law(read_soil(spec.soil_file)).law;
+  const Imitator ogive = read_imitator(spec.imitator_file);
+  Imitator blunter = ogive;
+  blunter.nose.crh = 0.5 * ogive.nose.crh + 0.25;  // another ogive: another nose shape
+  ASSERT_NE(blunter.nose.crh, ogive.nose.crh);
+  std::vector<std::vector<double>> points;
+  const PhiloxStream stream(7, 0);
+  for (std::uint64_t i = 0; i < 6; ++i) {
+    std::vector<double> u(spec.dimension());
+    stream.normals(i, u);
+    points.push_back(u);
+  }
+  std::vector<double> alone_a, alone_b;
+  {
+    const CapLimitState a(spec, ogive, law);
+    for (const auto& u : points) alone_a.push_back(a(u));
+  }
+  {
+    const CapLimitState b(spec, blunter, law);
+    for (const auto& u : points) alone_b.push_back(b(u));
+  }
+  const CapLimitState a(spec, ogive, law), b(spec, blunter, law);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(a(points[i]), alone_a[i]) << i;
+    EXPECT_EQ(b(points[i]), alone_b[i]) << i;
+    EXPECT_NE(alone_a[i], alone_b[i]) << i;
+  }
+  const LimitStateFunction fa = [&](std::span<const double> u) { return a(u); };
+  const LimitStateFunction fb = [&](std::span<const double> u) { return b(u); };
+  const PointFunction point = [&](std::uint64_t i, std::span<double> u) {
+    std::copy(points[i].begin(), points[i].end(), u.begin());
+  };
+  const ThreadEvaluator two(2);
+  for (int round = 0; round < 2; ++round) {
+    const auto ea = two.evaluate(points.size(), spec.dimension(), point, fa);
+    const auto eb = two.evaluate(points.size(), spec.dimension(), point, fb);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      EXPECT_EQ(ea[i].g, alone_a[i]) << i;
+      EXPECT_EQ(eb[i].g, alone_b[i]) << i;
+    }
+  }
 }
 
 }  // namespace

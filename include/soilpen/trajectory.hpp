@@ -12,7 +12,9 @@
 // the integrator takes only the entry (and the crush).
 // Cost at 45 m/s, 80 deg (callgrind, the default rel_tol 1e-9, per solve in a loop): rigid
 // 55 CVODE steps, 0.64 M instructions (35 / 57 m/s: 0.69 M / 0.62 M); with the cap 12
-// Dormand-Prince steps, 0.52 M (35 / 57 m/s: 0.48 M / 0.48 M). The reliability's limit state
+// Dormand-Prince steps, 0.52 M (35 / 57 m/s: 0.48 M / 0.48 M). Mean over 35/45/57 m/s after
+// the leaner CFC filter and reserved histories (session 7): cap 0.443 -> 0.414 M, rigid
+// 0.606 -> 0.593 M. The reliability's limit state
 // stops where the cap has settled (TrajectoryOptions::stop_when_cap_settled): 0.289 M
 // instructions per sample of the default spec with the model set-up, ~10 steps.
 // History of the cap solve: on CVODE it took 86 steps, 1.26 M (1.84 M before the lean vector
@@ -31,6 +33,10 @@
 // the tip's first contact (43 steps even at rel_tol 1e-6) plus ~27 accuracy-limited steps at
 // order 6-7; Dormand-Prince with a first step of 1e-7 s took 25 steps and 0.44 M at 45 m/s
 // but was 1e-7 relative off the rel_tol 1e-12 depth (CVODE: 3e-9), measured and not adopted.
+// Verner 8(5,6) took 35-38 steps at 45 m/s (280-330 us): after a ramp of 8 steps from
+// ARKODE's first-step estimate (7e-13 s) its steps settle at ~8e-5 s (3.7 mm), about 1/40
+// of the deceleration time m / (2 c2 v + c1) ~ 3 ms: accuracy-limited, not limited by the
+// load-moment table (1024 instead of 128 intervals gave the same steps).
 // The 50 / 100 us targets are not met on the 2-core Xeon 2.0 GHz of the benchmarks (IPC
 // ~1-1.5; the README's Benchmarks has the tools/bench medians with the load they were
 // measured at): most of a rigid solve is CVODE's per-step machinery, ~9-11 k instructions a

@@ -161,10 +161,11 @@ class CapLimitState {
   Imitator imitator_;
   ResistanceLaw law_;
   TrajectoryOptions options_;
-  // The nominal imitator's model: each sample reuses its nose rings (with_imitator).
-  PenetrationModel nominal_model_;
   PhysicalInputs nominal_{};
   double velocity_offset_ = 0, angle_offset_ = 0, density_offset_ = 0;
+  // Names this limit state's nominal model, which each thread builds once and every sample
+  // reuses the nose rings of (with_imitator; src/uncertainty.cpp thread_model).
+  std::uint64_t model_id_ = 0;
 };
 
 }  // namespace soilpen
