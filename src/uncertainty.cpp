@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -405,10 +406,6 @@ const Imitator& require_cap(const Imitator& imitator, const std::string& file) {
   if (!imitator.cap) throw InputError(file, 0, "cap", "an imitator with a [cap] table");
   return imitator;
 }
-
-}  // namespace
-
-namespace {
 
 std::uint64_t next_model_id() {
   static std::atomic<std::uint64_t> next{1};
