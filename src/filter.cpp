@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -19,7 +20,7 @@ void require_finite_positive(double value, const char* what) {
   }
 }
 
-void require_all_finite(const std::vector<double>& values, const char* what) {
+void require_all_finite(std::span<const double> values, const char* what) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
       throw std::invalid_argument(std::string(what) + " has a non-finite value at index " +
@@ -89,11 +90,7 @@ std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
     throw std::invalid_argument("CFC filter options: need finite cfc > 0 and pad_s >= 0");
   }
   const CfcCoefficients coefficients = cfc_coefficients(options.cfc, dt_s);
-  for (std::size_t i = 0; i < signal.size(); ++i) {
-    if (!std::isfinite(signal[i])) {
-      throw std::invalid_argument("signal has a non-finite value at index " + std::to_string(i));
-    }
-  }
+  require_all_finite(signal, "signal");
   if (signal.empty()) return {};
 
   // Pad each end with its end value so the filter sees a level continuing outside the record
@@ -113,11 +110,6 @@ std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
   biquad_pass_from_steady_state(work.rbegin(), work.rend(), work.back(), coefficients);
   work.resize(signal.size());
   return work;
-}
-
-std::vector<double> cfc_filter(const std::vector<double>& signal, double dt_s,
-                               const CfcFilterOptions& options) {
-  return cfc_filter(std::span<const double>(signal), dt_s, options);
 }
 
 std::vector<double> resample_uniform(const std::vector<double>& t, const std::vector<double>& x,

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <span>
 #include <stdexcept>
 #include <thread>
 
@@ -158,10 +159,8 @@ std::vector<double> compared_force(const ForceHistory& history, const CfcFilterO
          std::abs(t[uniform] - t[0] - static_cast<double>(uniform) * dt) <= 1e-6 * dt)
     ++uniform;
   if (uniform + 1 >= t.size() && uniform >= 2) {
-    std::vector<double> out = cfc_filter(
-        std::vector<double>(history.force_N.begin(),
-                            history.force_N.begin() + static_cast<std::ptrdiff_t>(uniform)),
-        dt, filter);
+    std::vector<double> out =
+        cfc_filter(std::span<const double>(history.force_N.data(), uniform), dt, filter);
     if (uniform < t.size()) out.push_back(out.back());
     return out;
   }

@@ -36,8 +36,6 @@ struct CfcFilterOptions {
 /// from steady state at its first value, so a constant input comes back unchanged. Throws
 /// std::invalid_argument on invalid options, dt_s <= 0, too coarse sampling (see
 /// cfc_coefficients) or a non-finite sample. An empty signal gives an empty result.
-std::vector<double> cfc_filter(const std::vector<double>& signal, double dt_s,
-                               const CfcFilterOptions& options = {});
 std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
                                const CfcFilterOptions& options = {});
 
