@@ -85,6 +85,22 @@ if(SOILPEN_BUILD_BENCH)
     target_compile_definitions(soilpen_bench PRIVATE SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
     target_link_libraries(soilpen_bench PRIVATE soilpen_core benchmark::benchmark)
   endif()
+  # The solve loop that tools/instructions runs under callgrind (instructions per solve).
+  add_executable(soilpen_solve_loop ${CMAKE_CURRENT_SOURCE_DIR}/bench/count/solve_loop.cpp)
+  target_compile_options(soilpen_solve_loop PRIVATE ${SOILPEN_WARNINGS})
+  target_link_libraries(soilpen_solve_loop PRIVATE soilpen_core)
+  if(SOILPEN_BUILD_TESTS)
+    # Keeps the loop runnable (tools/instructions is not part of the suite): one solve of
+    # each nose, with the depths of BM_Solve1D/45 and BM_Solve1DWithCap/45.
+    add_test(NAME SolveLoop.Rigid COMMAND soilpen_solve_loop rigid 45 1
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    add_test(NAME SolveLoop.Cap COMMAND soilpen_solve_loop cap 45 1
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(SolveLoop.Rigid PROPERTIES PASS_REGULAR_EXPRESSION
+                         "^steps [0-9]+ depth_m 0\\.36[0-9]+")
+    set_tests_properties(SolveLoop.Cap PROPERTIES PASS_REGULAR_EXPRESSION
+                         "^steps [0-9]+ depth_m 0\\.23[0-9]+")
+  endif()
 endif()
 
 # libFuzzer targets, one per reader (tools/fuzz configures build-fuzz/ with clang and

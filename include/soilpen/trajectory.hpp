@@ -36,7 +36,10 @@
 // Verner 8(5,6) took 35-38 steps at 45 m/s (280-330 us): after a ramp of 8 steps from
 // ARKODE's first-step estimate (7e-13 s) its steps settle at ~8e-5 s (3.7 mm), about 1/40
 // of the deceleration time m / (2 c2 v + c1) ~ 3 ms: accuracy-limited, not limited by the
-// load-moment table (1024 instead of 128 intervals gave the same steps).
+// load-moment table (1024 instead of 128 intervals gave the same steps). Neither is the
+// method, the variable or the table's smoothness: Fehlberg 7(8) took 19-21 steps, the entry
+// with the path as the independent variable and an analytic (C-infinity) load moment the
+// same steps as in time with the C1 table (README, "Instructions per solve").
 // The 50 / 100 us targets are not met on the 2-core Xeon 2.0 GHz of the benchmarks (IPC
 // ~1-1.5; the README's Benchmarks has the tools/bench medians with the load they were
 // measured at): most of a rigid solve is CVODE's per-step machinery, ~9-11 k instructions a

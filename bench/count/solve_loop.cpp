@@ -1,0 +1,49 @@
+// A fixed loop of forward solves for tools/instructions, which counts the instructions they
+// retire under callgrind: a figure of the code alone, independent of the host's clock, its
+// load and its drift (the wall-clock medians of tools/bench move 10-15 % over minutes on
+// the benchmark VM).
+//   soilpen_solve_loop rigid|cap VELOCITY_MPS SOLVES
+// Builds the default model (dry loose sand, derived law; the trainer imitator) once, solves
+// once untimed-equivalently as a warm-up (thread_local integrator set-up), then SOLVES times
+// at VELOCITY_MPS and 80 deg with the default TrajectoryOptions, exactly as BM_Solve1D and
+// BM_Solve1DWithCap do, and prints the steps and the depth of the last solve. callgrind
+// counts only inside PenetrationModel::solve; tools/instructions divides by SOLVES + 1.
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+#include "soilpen/imitator.hpp"
+#include "soilpen/io.hpp"
+#include "soilpen/soil.hpp"
+#include "soilpen/soil_law.hpp"
+#include "soilpen/trajectory.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 4 || (std::string(argv[1]) != "rigid" && std::string(argv[1]) != "cap")) {
+    std::fprintf(stderr, "usage: soilpen_solve_loop rigid|cap VELOCITY_MPS SOLVES\n");
+    return 2;
+  }
+  const double velocity = std::strtod(argv[2], nullptr);
+  const long solves = std::strtol(argv[3], nullptr, 10);
+  if (!(velocity > 0) || solves < 1) {
+    std::fprintf(stderr, "soilpen_solve_loop: expected VELOCITY_MPS > 0 and SOLVES >= 1\n");
+    return 2;
+  }
+  try {
+    const auto data = soilpen::default_data_dir();
+    const soilpen::Soil soil = soilpen::read_soil(data / "soils" / "dry_loose_sand.toml");
+    const soilpen::Imitator imitator = soilpen::read_imitator(data / "imitators" / "trainer.toml");
+    const soilpen::PenetrationModel model(imitator, soilpen::derive_soil_law(soil).law);
+    soilpen::TrajectoryOptions options;
+    options.use_cap = std::string(argv[1]) == "cap";
+    const soilpen::ImpactConditions impact{velocity, 80};
+    soilpen::TrajectoryResult result = model.solve(impact, options);  // warm-up
+    for (long i = 0; i < solves; ++i) result = model.solve(impact, options);
+    std::printf("steps %ld depth_m %.9f\n", result.steps, result.depth_m);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "soilpen_solve_loop: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
