@@ -4,7 +4,8 @@
 // the benchmark VM).
 //   soilpen_solve_loop rigid|cap VELOCITY_MPS SOLVES
 // Builds the default model (dry loose sand, derived law; the trainer imitator) once, solves
-// once untimed-equivalently as a warm-up (thread_local integrator set-up), then SOLVES times
+// once as a warm-up (it sets up the thread_local integrator, as BM_Solve1D's first
+// iteration does; callgrind counts it too), then SOLVES times
 // at VELOCITY_MPS and 80 deg with the default TrajectoryOptions, exactly as BM_Solve1D and
 // BM_Solve1DWithCap do, and prints the steps and the depth of the last solve. callgrind
 // counts only inside PenetrationModel::solve; tools/instructions divides by SOLVES + 1.
