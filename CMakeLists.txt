@@ -24,10 +24,19 @@ find_package(fmt REQUIRED)
 
 set(SOILPEN_WARNINGS -Wall -Wextra -Wpedantic)
 
-# The library: every physics and I/O piece; the CLI and tests link against it.
-file(GLOB SOILPEN_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# The subsystems, bottom layer first (include/soilpen/<subsystem>/ mirrored by src/ and tests/).
+set(SOILPEN_SUBSYSTEMS numerics io soil body penetration flight fitting diagnosis reliability)
+
+# The library: every physics and I/O piece; the CLI and tests link against it. src/ is its
+# private include root (numerics/ode.hpp, numerics/roots.hpp, ...).
+set(SOILPEN_LIB_SOURCES)
+foreach(subsystem ${SOILPEN_SUBSYSTEMS})
+  file(GLOB subsystem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${subsystem}/*.cpp)
+  list(APPEND SOILPEN_LIB_SOURCES ${subsystem_sources})
+endforeach()
 add_library(soilpen_core STATIC ${SOILPEN_LIB_SOURCES})
-target_include_directories(soilpen_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(soilpen_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(soilpen_core PRIVATE ${SOILPEN_WARNINGS})
 target_compile_definitions(soilpen_core PUBLIC SOILPEN_VERSION="${PROJECT_VERSION}"
                                               SOILPEN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -51,8 +60,15 @@ if(SOILPEN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  file(GLOB SOILPEN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+  set(SOILPEN_TEST_SOURCES)
+  foreach(subsystem ${SOILPEN_SUBSYSTEMS} cli)
+    file(GLOB subsystem_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${subsystem}/*.cpp)
+    list(APPEND SOILPEN_TEST_SOURCES ${subsystem_tests})
+  endforeach()
   add_executable(soilpen_tests ${SOILPEN_TEST_SOURCES})
+  # tests/support/: the shared fixtures; src/: the private numerics some tests exercise.
+  target_include_directories(soilpen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/support
+                                                   ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_compile_options(soilpen_tests PRIVATE ${SOILPEN_WARNINGS})
   target_compile_definitions(soilpen_tests PRIVATE
     SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
@@ -68,6 +84,8 @@ if(SOILPEN_BUILD_TESTS)
   file(GLOB SOILPEN_HIDDEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/hidden/*.cpp)
   if(SOILPEN_HIDDEN_SOURCES)
     add_executable(soilpen_hidden_tests ${SOILPEN_HIDDEN_SOURCES})
+    target_include_directories(soilpen_hidden_tests PRIVATE
+                               ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
     target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS})
     target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core GTest::gtest GTest::gtest_main)
     gtest_discover_tests(soilpen_hidden_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
@@ -83,6 +101,7 @@ if(SOILPEN_BUILD_BENCH)
     add_executable(soilpen_bench ${SOILPEN_BENCH_SOURCES})
     target_compile_options(soilpen_bench PRIVATE ${SOILPEN_WARNINGS})
     target_compile_definitions(soilpen_bench PRIVATE SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
+    target_include_directories(soilpen_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
     target_link_libraries(soilpen_bench PRIVATE soilpen_core benchmark::benchmark)
   endif()
   # The solve loop that tools/instructions runs under callgrind (instructions per solve).

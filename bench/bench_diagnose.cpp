@@ -2,13 +2,13 @@
 //   BM_Diagnose96  96 generated depths (10, 30, 55, 80 m/s x 30, 60, 90 deg x 8 shots, a
 //                  hidden rate term C = 5e4 Pa s/m, 3 % noise, seed 1001; R = 2e5 Pa, B = 0.9,
 //                  C = 0, the trainer's rigid nose) diagnosed with all six candidates on 2
-//                  threads (issue 8 target <= 10 s). One iteration per repetition, 3
+//                  threads (target <= 10 s). One iteration per repetition, 3
 //                  repetitions: a diagnosis takes seconds.
 #include <benchmark/benchmark.h>
 
-#include "../tests/reference_setup.hpp"
-#include "soilpen/discrepancy.hpp"
-#include "soilpen/io.hpp"
+#include "reference_setup.hpp"
+#include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/errors.hpp"
 
 namespace {
 

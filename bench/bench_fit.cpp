@@ -5,11 +5,11 @@
 //                              (target <= 2 s)
 #include <benchmark/benchmark.h>
 
-#include "soilpen/fit.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
-#include "soilpen/synthetic.hpp"
+#include "soilpen/diagnosis/synthetic.hpp"
+#include "soilpen/fitting/fit.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 namespace {
 

@@ -8,11 +8,11 @@
 #include <exception>
 #include <string>
 
-#include "soilpen/imitator.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/planar.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/penetration/planar.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 namespace {
 

@@ -3,16 +3,16 @@
 //                                 one cap solve), at a fresh sample point per iteration
 //   BM_ReliabilityMonteCarlo/<T>  crude Monte Carlo of the default trainer spec, 256 samples
 //                                 per iteration on T threads (ThreadEvaluator), wall time.
-//                                 Target (issue 6): 1e6 samples <= 60 s on 2 cores, i.e.
+//                                 Target: 1e6 samples <= 60 s on 2 cores, i.e.
 //                                 <= 15.36 ms per 256 samples at T = 2, and >= 1.8x from 1 to 2.
 #include <benchmark/benchmark.h>
 
 #include <exception>
 #include <vector>
 
-#include "soilpen/io.hpp"
-#include "soilpen/reliability.hpp"
-#include "soilpen/uncertainty.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/reliability/reliability.hpp"
+#include "soilpen/reliability/uncertainty.hpp"
 
 namespace {
 

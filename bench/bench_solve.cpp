@@ -18,11 +18,11 @@
 #include <variant>
 #include <vector>
 
-#include "soilpen/imitator.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
-#include "soilpen/trajectory.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/penetration/trajectory.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 extern char** environ;
 

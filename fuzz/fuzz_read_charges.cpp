@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "fuzz_support.hpp"
-#include "soilpen/ballistics.hpp"
+#include "soilpen/flight/ballistics.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = soilpen::fuzz::write_input(data, size, "charges.toml");

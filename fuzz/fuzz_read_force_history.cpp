@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "fuzz_support.hpp"
-#include "soilpen/observations.hpp"
+#include "soilpen/fitting/observations.hpp"
 
 namespace {
 

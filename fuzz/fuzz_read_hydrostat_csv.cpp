@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "fuzz_support.hpp"
-#include "soilpen/hydrostat.hpp"
+#include "soilpen/soil/hydrostat.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = soilpen::fuzz::write_input(data, size, "hydrostat.csv");

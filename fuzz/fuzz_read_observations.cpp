@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "fuzz_support.hpp"
-#include "soilpen/observations.hpp"
+#include "soilpen/fitting/observations.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = soilpen::fuzz::write_input(data, size, "observations.csv");

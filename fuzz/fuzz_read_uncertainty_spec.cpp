@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "fuzz_support.hpp"
-#include "soilpen/uncertainty.hpp"
+#include "soilpen/reliability/uncertainty.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = soilpen::fuzz::write_input(data, size, "spec.toml");

@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "fuzz_support.hpp"
-#include "soilpen/young.hpp"
+#include "soilpen/penetration/young.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = soilpen::fuzz::write_input(data, size, "young.toml");

@@ -1,7 +1,7 @@
 // Shared by the libFuzzer targets (fuzz/*.cpp, built by tools/fuzz with clang): each input
 // is written to a file in a private temporary folder and given to a reader, because the
 // readers take paths (they name the file in their errors). The contract checked is the one
-// of include/soilpen/io.hpp: a reader returns validated values or throws InputError; any
+// of include/soilpen/io/io.hpp: a reader returns validated values or throws InputError; any
 // other exception, a sanitizer report or a broken invariant is a crash.
 #pragma once
 
@@ -14,7 +14,7 @@
 #include <fstream>
 #include <string>
 
-#include "soilpen/io.hpp"
+#include "soilpen/errors.hpp"
 
 namespace soilpen::fuzz {
 

@@ -14,11 +14,11 @@
 #include <exception>
 #include <string>
 
-#include "soilpen/imitator.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
-#include "soilpen/trajectory.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/penetration/trajectory.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 4 || (std::string(argv[1]) != "rigid" && std::string(argv[1]) != "cap")) {

@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "soilpen/fit.hpp"
-#include "soilpen/io.hpp"
+#include "soilpen/fitting/fit.hpp"
+#include "soilpen/io/io.hpp"
 
 namespace soilpen::cli {
 

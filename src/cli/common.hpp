@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "soilpen/resistance_law.hpp"
+#include "soilpen/soil/resistance_law.hpp"
 
 namespace soilpen {
 struct FittedConstant;

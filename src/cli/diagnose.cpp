@@ -14,11 +14,11 @@
 
 #include "common.hpp"
 #include "plot.hpp"
-#include "soilpen/discrepancy.hpp"
-#include "soilpen/imitator.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/errors.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 namespace soilpen::cli {
 

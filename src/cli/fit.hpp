@@ -1,7 +1,7 @@
 // `soilpen fit`: fits of model constants, each written as a JSON provenance record to the
 // project's fits/ folder: `fit cap` (the detonator cap's free constants calibrated to the
-// source study's results S1-S6, include/soilpen/cap_calibration.hpp), and the data fits
-// `fit hydrostat`, `fit penetration` and `fit force` (include/soilpen/fit.hpp).
+// source study's results S1-S6, include/soilpen/fitting/cap_calibration.hpp), and the data fits
+// `fit hydrostat`, `fit penetration` and `fit force` (include/soilpen/fitting/fit.hpp).
 #pragma once
 
 #include <cstdint>
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "soilpen/cap_calibration.hpp"
+#include "soilpen/fitting/cap_calibration.hpp"
 
 namespace soilpen::cli {
 

@@ -1,5 +1,5 @@
 // `soilpen fit hydrostat|penetration|force`: a fit of model constants to data through the
-// fitting core (include/soilpen/fit.hpp), its JSON record (constants with standard errors
+// fitting core (include/soilpen/fitting/fit.hpp), its JSON record (constants with standard errors
 // and intervals, correlation, RMSE, the data file's path and SHA-256, the model options, the
 // command, version and time) written atomically, and a summary.
 #include <fmt/format.h>
@@ -15,13 +15,13 @@
 
 #include "common.hpp"
 #include "fit.hpp"
-#include "soilpen/fit.hpp"
-#include "soilpen/hydrostat.hpp"
-#include "soilpen/imitator.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/observations.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/fitting/fit.hpp"
+#include "soilpen/fitting/observations.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/soil/hydrostat.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"

@@ -8,12 +8,12 @@
 #include <ostream>
 
 #include "common.hpp"
-#include "soilpen/discrepancy.hpp"
-#include "soilpen/imitator.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/soil_law.hpp"
-#include "soilpen/synthetic.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/diagnosis/synthetic.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"

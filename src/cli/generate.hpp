@@ -1,5 +1,5 @@
 // `soilpen generate`: observation CSVs from the forward model on a shot design, with seeded
-// Gaussian noise, labelled as generated (include/soilpen/synthetic.hpp).
+// Gaussian noise, labelled as generated (include/soilpen/diagnosis/synthetic.hpp).
 #pragma once
 
 #include <cstdint>

@@ -17,7 +17,7 @@
 #include "generate.hpp"
 #include "plot.hpp"
 #include "reliability.hpp"
-#include "soilpen/io.hpp"
+#include "soilpen/errors.hpp"
 #include "table.hpp"
 #include "young.hpp"
 

@@ -28,7 +28,7 @@
 #include <system_error>
 #include <vector>
 
-#include "soilpen/io.hpp"
+#include "soilpen/errors.hpp"
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "soilpen/trajectory.hpp"
+#include "soilpen/penetration/trajectory.hpp"
 
 namespace soilpen::cli {
 

@@ -23,9 +23,9 @@
 #include <vector>
 
 #include "common.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/reliability.hpp"
-#include "soilpen/uncertainty.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/reliability/reliability.hpp"
+#include "soilpen/reliability/uncertainty.hpp"
 
 namespace soilpen::cli {
 

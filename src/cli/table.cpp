@@ -9,10 +9,10 @@
 #include <stdexcept>
 
 #include "common.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/reliability.hpp"
-#include "soilpen/table.hpp"
-#include "soilpen/uncertainty.hpp"
+#include "soilpen/flight/table.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/reliability/reliability.hpp"
+#include "soilpen/reliability/uncertainty.hpp"
 
 namespace soilpen::cli {
 

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "common.hpp"
-#include "soilpen/io.hpp"
+#include "soilpen/io/io.hpp"
 
 namespace soilpen::cli {
 

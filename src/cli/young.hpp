@@ -1,4 +1,4 @@
-// `--compare young` for simulate and table: Young's empirical depth (include/soilpen/young.hpp)
+// `--compare young` for simulate and table: Young's empirical depth (include/soilpen/penetration/young.hpp)
 // beside soilpen's, with the S-number and nose coefficient used and the validity flag.
 #pragma once
 
@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "soilpen/imitator.hpp"
-#include "soilpen/soil.hpp"
-#include "soilpen/young.hpp"
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/penetration/young.hpp"
+#include "soilpen/soil/soil.hpp"
 
 namespace CLI {
 class App;

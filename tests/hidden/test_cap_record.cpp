@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "soilpen/cap_calibration.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/soil_law.hpp"
+#include "soilpen/fitting/cap_calibration.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 namespace {
 

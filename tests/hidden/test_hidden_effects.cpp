@@ -1,4 +1,4 @@
-// Hidden-effect tests of `diagnose` (issue 8; ctest label `long`, so `ctest -LE long` skips
+// Hidden-effect tests of `diagnose` (ctest label `long`, so `ctest -LE long` skips
 // them): data generated inside the test from the model with one effect of a known size and
 // seeded noise (seeds 1001..1010), diagnosed with every candidate. Over the 10 seeds the
 // right cause must be named in at least 9, the true size must lie inside the reported 95 %
@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "../reference_setup.hpp"
-#include "soilpen/discrepancy.hpp"
-#include "soilpen/io.hpp"
-#include "soilpen/planar.hpp"
-#include "soilpen/trajectory.hpp"
+#include "reference_setup.hpp"
+#include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/errors.hpp"
+#include "soilpen/penetration/planar.hpp"
+#include "soilpen/penetration/trajectory.hpp"
 
 namespace soilpen {
 namespace {
@@ -28,7 +28,7 @@ namespace {
 constexpr int kSeeds = 10;
 constexpr double kNoise = 0.03;
 
-// The trainer's field batch (DESIGN.md 3.7): 35-57 m/s x 45, 60, 80 deg x 8 shots = 96.
+// The trainer's field batch (docs/physics.md, diagnosis): 35-57 m/s x 45, 60, 80 deg x 8 shots = 96.
 ShotDesign field_batch() {
   return {{35, 45, 52, 57}, {45, 60, 80}, 8};
 }
@@ -134,7 +134,7 @@ TEST(HiddenEffect, CleanDataGivesNone) {
 }
 
 TEST(HiddenEffect, RateFromFieldBatchDepthsAloneIsNeverNamedWrongly) {
-  // DESIGN.md 3.7: depths of the field batch cannot tell a 2e4 Pa s/m rate term from the
+  // docs/physics.md, diagnosis: depths of the field batch cannot tell a 2e4 Pa s/m rate term from the
   // fitted R and B: the answer may be none, ambiguous or rate, but a wrong cause named with
   // confidence in at most 1 of 10 seeds.
   const Tally t = run({"rate", {2e4}}, field_batch());

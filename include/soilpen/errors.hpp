@@ -1,0 +1,36 @@
+// The two error types every layer throws, and what the command line makes of them:
+// InputError (bad input, exit code 2) and NumericalError (a failure of the numerics or a
+// violated invariant, exit code 1).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace soilpen {
+
+/// Bad input: a file that cannot be read, a malformed TOML/CSV, a missing key, a value of the
+/// wrong type, unit or range. The CLI maps it to exit code 2. The message names the file,
+/// the line (0 when there is none), the key and what was expected.
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, int line, std::string key, std::string expected);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+  const std::string& expected() const { return expected_; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string key_;
+  std::string expected_;
+};
+
+/// A numerical failure the solver could not recover from (CVODE error, no convergence).
+/// The CLI maps it to exit code 1.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace soilpen

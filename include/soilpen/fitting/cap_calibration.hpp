@@ -1,0 +1,122 @@
+// Calibration of the cap's free constants to the source study's results (docs/validation.md, the source study):
+//   S1 the cap's crush ends within the first 2.0-2.5 mm of penetration at 35-57 m/s;
+//   S2 the cap takes 0.5-2 % of the impact energy at 45 m/s;
+//   S3 the contact force on the cap peaks at the beginning (first 10 % of the path);
+//   S4 the final crush differs by < 20 % across the velocities, the depth clearly;
+//   S5 at 35 m/s the margin is within +-10 % of the threshold, at >= 45 m/s >= +20 %;
+//   S6 a weakened cap (deeper cuts) raises the margin at 35 m/s.
+// "Penetration" in S1 is the body's travel since first contact (face path + crush), vertical.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/soil/resistance_law.hpp"
+
+namespace soilpen {
+
+struct StudyCheck {
+  std::string id;  ///< "S1" .. "S6"
+  std::string description;
+  double value = 0;      ///< the measured quantity (see description)
+  double violation = 0;  ///< 0 when met; > 0 a normalised distance from the target
+  bool met() const { return violation == 0; }
+};
+
+struct StudyChecks {
+  std::vector<StudyCheck> checks;
+  std::array<double, 4> velocities{35, 45, 52, 57};
+  std::array<double, 4> crush_m{}, complete_depth_m{}, energy_J{}, margin_J{}, depth_m{};
+  double energy_fraction_45 = 0;
+  double weakened_margin_35_J = 0;
+  double total_violation() const;
+  bool all_met() const;
+};
+
+struct StudyCheckOptions {
+  double angle_deg = 80;                 ///< the study's plots are for a steep impact
+  double weakened_extra_cut_m = 0.2e-3;  ///< S6: cuts this much deeper
+};
+
+/// The most crush work a cap with a massless face (cap.hpp) can absorb while the body
+/// travels `body_travel_m` after first contact at impact speed V, on the soil law `law`:
+///     E <= A_f L max_{0 <= u <= V} sigma_n(u) (1 - u/V).
+/// Why: while the cap crushes, the face balance gives the transmitted force A_f sigma_n(u) at
+/// the face speed u = v - v_c >= 0, so the crush work per unit body travel is
+/// dE/dL = A_f sigma_n(u) v_c / v = A_f sigma_n(u) (1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V)
+/// for v <= V (the body slows while the cap is loaded, its right side grows with v); without
+/// crushing dE/dL = 0. Whatever the zones, collapse loads and rate law. With sigma_n = R + C u
+/// + B rho u^2 the maximiser is the root of 3 B rho u^2 - 2 (B rho V - C) u - (C V - R) = 0 in
+/// [0, V] (massless_face_ceiling_speed). It is why S1 and S2 are incompatible with the default
+/// soil: see tests/body/test_cap_study.cpp.
+double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double impact_velocity_mps);
+double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& law,
+                                      double impact_velocity_mps, double body_travel_m);
+
+/// Runs the forward model at the study's four velocities and evaluates S1-S6.
+StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
+                                  const StudyCheckOptions& options = {});
+
+/// The calibration's threshold from the cap energy at 35 m/s (S5's "on the limit"): that
+/// energy, but never below 0. Why: the cap energy is an integrated ODE state, and a cap that
+/// just fails to crush at 35 m/s ends a few 1e-12 J below 0 (within the solver's energy
+/// tolerance, 1e-9 of the impact energy); taken as it is, the threshold would be negative,
+/// an invalid cap (CapSpec::invalid_reason), and the fit stopped there (the S2-S6 fit with
+/// seeds 6 and 7: -6.5e-12 J and -5.3e-12 J). NaN is a NumericalError.
+double calibrated_threshold_J(double cap_energy_35_J);
+
+struct CapCalibrationOptions {
+  StudyCheckOptions checks;
+  std::uint32_t seed = 20261213;  ///< nlopt::srand seed of the global stage (GN_CRS2_LM)
+  int global_evaluations = 800;   ///< per start
+  int local_evaluations = 300;    ///< per start
+  /// Independent starts: the whole global + local fit with seeds seed, seed + 1, ...,
+  /// seed + starts - 1 from the same start point; the lowest objective is kept (the lowest
+  /// seed on a tie). Why: one CRS run does not find the optimum reliably on this objective
+  /// (piecewise smooth, flat parts): with 800 + 300 evaluations, seeds 1-6 and 20261213 ended
+  /// at 0.44, 2.73, 2.69, 2.94, 2.69, 0.68 and 0.92 (measured 2026-12-16), and which one a
+  /// seed reaches moves with any change of the forward model's numerics.
+  int starts = 1;
+  /// Weight of S1's violation in the objective (the others weigh 1). S1 and S2 exclude each
+  /// other on the derived soil (massless_face_energy_ceiling_J: at most 0.505 % of the impact
+  /// energy at 45 m/s if the crush ends within 2.5 mm), so with a small weight (e.g. 1e-3)
+  /// the calibration meets S2-S6 and, among the caps that do, prefers the one closest to S1.
+  /// 1 (default): all six alike, the calibration of fits/cap_trainer.json.
+  double s1_weight = 1;
+  /// Aim inside S2, S4, S5, S6 by a margin (S2 >= 0.55 %, S4 spread <= 0.18, S5 margins >=
+  /// +25 % from 45 m/s, S6 gain >= 5 % of the threshold), so that a calibrated cap meets them
+  /// robustly rather than by round-off at a bound. The checks keep the study's bounds.
+  bool interior_margins = false;
+  bool valid() const {
+    return global_evaluations > 0 && local_evaluations >= 0 && std::isfinite(s1_weight) &&
+           s1_weight >= 0 && starts >= 1 && starts <= 1000;
+  }
+};
+
+/// Free constants: collapse coefficient k, face diameter, the three zone strokes and
+/// thicknesses (the cut depth stays as given; the zone diameters follow the face, a
+/// cylindrical cup); the
+/// threshold is set to the cap energy at 35 m/s (S5's "on the limit"). Minimises the
+/// weighted violation (S1 by s1_weight, S2-S6 by 1; plus the interior margins' shortfall if
+/// asked) with NLopt (GN_CRS2_LM, seeded, then
+/// LN_BOBYQA).
+struct CapCalibration {
+  CapSpec cap;                           ///< the calibrated cap
+  StudyChecks checks;                    ///< at the calibrated cap
+  double objective = 0;                  ///< the weighted violation at the calibrated cap
+  int evaluations = 0;                   ///< of the objective, all starts
+  std::uint32_t best_seed = 0;           ///< the seed of the start that was kept
+  std::vector<double> start_objectives;  ///< per start, in seed order
+  std::string nlopt_result;
+  std::vector<std::string> free_names;
+  std::vector<double> free_values, lower, upper;
+};
+
+CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
+                             const CapCalibrationOptions& options = {});
+
+}  // namespace soilpen

@@ -1,0 +1,60 @@
+// The input/output layer's generic pieces: the CSV table reader the subsystems' readers build
+// on, an atomic file writer, SHA-256 and the data folder. The readers of each input format
+// live beside their subsystem (read_soil in soil/soil.hpp, read_imitator in body/imitator.hpp,
+// ...); each validates what it returns: a value that comes back is finite, in range and in
+// SI units, and bad input throws InputError (errors.hpp) naming file, line, key and what was
+// expected.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "soilpen/errors.hpp"
+
+namespace soilpen {
+
+/// A CSV file with a header row: named numeric columns. Blank lines and lines whose first
+/// non-blank character is '#' are comments. Every cell must parse as a finite number, except
+/// in the text columns the reader was told of (their numeric cells are NaN).
+struct CsvTable {
+  std::string file;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;            ///< rows[i][j] is row i, column j
+  std::vector<int> line_numbers;                    ///< 1-based file line of each row
+  std::vector<std::string> text_columns;            ///< the text columns present in the file
+  std::vector<std::vector<std::string>> text_rows;  ///< text_rows[i][k]: row i, text column k
+
+  /// Index of a column; throws InputError naming the file if it is absent.
+  std::size_t column(const std::string& name) const;
+  bool has_column(const std::string& name) const;
+  std::vector<double> values(const std::string& name) const;
+  /// The cells of a text column ("" for every row when the column is absent).
+  std::vector<std::string> text(const std::string& name) const;
+};
+
+/// Reads a CSV; `required` columns must be present. Throws InputError on an unreadable file,
+/// an empty file, a ragged row, or a non-numeric/non-finite cell (naming line and column).
+/// Columns named in `text_columns` may hold any text (they are not parsed as numbers).
+CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required,
+                  const std::vector<std::string>& text_columns = {});
+
+/// Writes `contents` to `path` whole or not at all (temporary file in the same folder, then
+/// rename). Throws InputError if the folder is not writable.
+void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
+
+/// SHA-256 (FIPS 180-4) of `bytes`, as 64 lower-case hex digits.
+std::string sha256_hex(std::string_view bytes);
+
+/// SHA-256 of the bytes of the file at `path`, as 64 lower-case hex digits. Throws
+/// InputError if the file cannot be read (or is a folder).
+std::string sha256_file(const std::filesystem::path& path);
+
+/// The project's data folder (the source tree's data/ unless SOILPEN_DATA_DIR is set).
+std::filesystem::path default_data_dir();
+
+}  // namespace soilpen

@@ -1,0 +1,248 @@
+#include "soilpen/fitting/cap_calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "soilpen/errors.hpp"
+#include "soilpen/fitting/fit.hpp"
+#include "soilpen/penetration/trajectory.hpp"
+
+namespace soilpen {
+
+double StudyChecks::total_violation() const {
+  double sum = 0;
+  for (const auto& c : checks) sum += c.violation;
+  return sum;
+}
+
+bool StudyChecks::all_met() const {
+  return std::all_of(checks.begin(), checks.end(), [](const StudyCheck& c) { return c.met(); });
+}
+
+namespace {
+
+// Distance of x below lo or above hi, relative to the violated bound.
+double outside(double x, double lo, double hi) {
+  if (x < lo) return (lo - x) / lo;
+  if (x > hi) return (x - hi) / hi;
+  return 0;
+}
+
+}  // namespace
+
+double calibrated_threshold_J(double cap_energy_35_J) {
+  if (std::isnan(cap_energy_35_J)) throw NumericalError("the cap energy at 35 m/s is NaN");
+  return std::max(0.0, cap_energy_35_J);
+}
+
+double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double V) {
+  if (!(V > 0)) throw std::invalid_argument("massless_face_ceiling_speed_mps: V must be > 0");
+  const double b_rho = law.inertial_B * law.density_kg_m3, c = law.linear_Pa_s_per_m;
+  // sigma_n on the face at speed u -> 0+ keeps R (normal_stress drops it at u = 0 exactly).
+  const auto f = [&](double u) { return (law.static_Pa + (c + b_rho * u) * u) * (1 - u / V); };
+  double u = 0;
+  if (b_rho > 0) {
+    const double half_b = b_rho * V - c;  // 3 a u^2 - 2 half_b u - (c V - R) = 0
+    const double disc = half_b * half_b + 3 * b_rho * (c * V - law.static_Pa);
+    if (disc >= 0) u = (half_b + std::sqrt(disc)) / (3 * b_rho);
+  } else if (c > 0) {
+    u = 0.5 * (V - law.static_Pa / c);  // f linear-times-linear: the vertex
+  }
+  u = std::clamp(u, 0.0, V);
+  return f(u) >= f(0) ? u : 0.0;  // the interior maximum, or the end u = 0+ (f(V) = 0)
+}
+
+double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& law, double V,
+                                      double body_travel_m) {
+  const double u = massless_face_ceiling_speed_mps(law, V);
+  const double sigma =
+      law.static_Pa + (law.linear_Pa_s_per_m + law.inertial_B * law.density_kg_m3 * u) * u;
+  return face_area_m2 * body_travel_m * sigma * (1 - u / V);
+}
+
+StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
+                                  const StudyCheckOptions& options) {
+  if (!imitator.cap) throw std::invalid_argument("study checks need an imitator with a cap");
+  StudyChecks out;
+  const PenetrationModel model(imitator, law);
+  double s1 = 0, s3 = 0, worst_peak_ratio = 0;
+  for (std::size_t i = 0; i < out.velocities.size(); ++i) {
+    const TrajectoryResult r = model.solve({out.velocities[i], options.angle_deg});
+    const CapResult& cap = *r.cap;
+    out.crush_m[i] = cap.crush_m;
+    out.complete_depth_m[i] = cap.crush_m > 0 ? cap.crush_complete_at_depth_m : 0;
+    out.energy_J[i] = cap.energy_J;
+    out.margin_J[i] = cap.margin_J;
+    out.depth_m[i] = r.depth_m;
+    if (out.velocities[i] == 45) out.energy_fraction_45 = cap.energy_fraction;
+    s1 += out.complete_depth_m[i] > 0 ? outside(out.complete_depth_m[i], 2.0e-3, 2.5e-3) : 1.0;
+    const double peak_ratio = cap.peak_face_force_path_m / r.path_m;
+    worst_peak_ratio = std::max(worst_peak_ratio, peak_ratio);
+    s3 += std::max(0.0, peak_ratio - 0.1) / 0.1;
+  }
+  const double threshold = imitator.cap->energy_threshold_J;
+  const auto [min_crush, max_crush] = std::minmax_element(out.crush_m.begin(), out.crush_m.end());
+  const double spread = *max_crush > 0 ? (*max_crush - *min_crush) / *max_crush : 1.0;
+  const double depth_spread = (out.depth_m[3] - out.depth_m[0]) / out.depth_m[0];
+
+  double s5 = 0;
+  if (threshold > 0) {
+    s5 += std::max(0.0, std::abs(out.margin_J[0]) / threshold - 0.1) / 0.1;
+    for (std::size_t i = 1; i < 4; ++i)
+      s5 += std::max(0.0, 0.2 - out.margin_J[i] / threshold) / 0.2;
+  } else {
+    s5 = 4;
+  }
+
+  Imitator weakened = imitator;
+  CapSpec& weak = *weakened.cap;
+  weak.cut_depth_m += options.weakened_extra_cut_m;
+  double s6 = 1;
+  if (weak.valid()) {
+    const TrajectoryResult r = PenetrationModel(weakened, law).solve({35, options.angle_deg});
+    out.weakened_margin_35_J = r.cap->margin_J;
+    const double gain = out.weakened_margin_35_J - out.margin_J[0];
+    s6 = gain > 0 ? 0.0 : (threshold > 0 ? -gain / threshold : 0.0) + 0.01;
+  }
+
+  out.checks = {
+      {"S1", "crush ends within 2.0-2.5 mm of penetration at 35-57 m/s (value: worst mm)",
+       1e3 * *std::max_element(out.complete_depth_m.begin(), out.complete_depth_m.end()), s1},
+      {"S2", "cap takes 0.5-2 % of the impact energy at 45 m/s (value: %)",
+       100 * out.energy_fraction_45, outside(out.energy_fraction_45, 0.005, 0.02)},
+      {"S3", "cap force peaks within the first 10 % of the path (value: worst fraction)",
+       worst_peak_ratio, s3},
+      {"S4", "final crush differs < 20 % across velocities, depth > 10 % (value: crush spread)",
+       spread, std::max(0.0, spread - 0.2) / 0.2 + std::max(0.0, 0.1 - depth_spread) / 0.1},
+      {"S5",
+       "margin within +-10 % of threshold at 35 m/s, >= +20 % at 45-57 (value: margin/threshold at "
+       "45)",
+       threshold > 0 ? out.margin_J[1] / threshold : 0, s5},
+      {"S6", "deeper cuts raise the margin at 35 m/s (value: margin gain J)",
+       out.weakened_margin_35_J - out.margin_J[0], s6},
+  };
+  return out;
+}
+
+namespace {
+
+// CapCalibrationOptions::interior_margins: how far a cap falls short of aiming inside S2,
+// S4, S5 and S6 (a meets-by-round-off cap would flip a regression test when the numerics
+// change), each shortfall normalised like the checks' violations.
+double interior_shortfall(const StudyChecks& c) {
+  const double threshold = c.energy_J[0] - c.margin_J[0];
+  const auto [lo, hi] = std::minmax_element(c.crush_m.begin(), c.crush_m.end());
+  const double spread = *hi > 0 ? (*hi - *lo) / *hi : 1.0;
+  double sum =
+      std::max(0.0, 0.0055 - c.energy_fraction_45) / 0.005 + std::max(0.0, spread - 0.18) / 0.2;
+  if (threshold > 0) {
+    for (std::size_t i = 1; i < 4; ++i)
+      sum += std::max(0.0, 0.25 - c.margin_J[i] / threshold) / 0.2;
+    sum += std::max(0.0, 0.05 - (c.weakened_margin_35_J - c.margin_J[0]) / threshold) / 0.05;
+  }
+  return sum;
+}
+
+double weighted_violation(const StudyChecks& checks, const CapCalibrationOptions& options) {
+  double sum = options.interior_margins ? interior_shortfall(checks) : 0.0;
+  for (const StudyCheck& c : checks.checks)
+    sum += (c.id == "S1" ? options.s1_weight : 1.0) * c.violation;
+  return sum;
+}
+
+struct CalibrationProblem {
+  const Imitator* base;
+  const ResistanceLaw* law;
+  const CapCalibrationOptions* options;
+
+  // x = (collapse coefficient, face diameter mm, zone strokes mm x3, zone thicknesses mm x3)
+  CapSpec spec_for(const std::vector<double>& x) const {
+    CapSpec spec = *base->cap;
+    spec.collapse_coefficient = x[0];
+    spec.face_diameter_m = x[1] * 1e-3;
+    for (int i = 0; i < 3; ++i) {
+      spec.zones[i].stroke_m = x[2 + i] * 1e-3;
+      spec.zones[i].thickness_m = x[5 + i] * 1e-3;
+      // The wall is a cylindrical cup behind the face: its zones share the face's diameter.
+      spec.zones[i].diameter_m = spec.face_diameter_m;
+    }
+    spec.stud_travel_threshold_m = std::min(spec.stud_travel_threshold_m, spec.total_stroke_m());
+    return spec;
+  }
+
+  // The threshold is put where S5 wants it at 35 m/s: the cap energy there.
+  Imitator imitator_for(const std::vector<double>& x) const {
+    Imitator imitator = *base;
+    imitator.cap = spec_for(x);
+    imitator.cap->energy_threshold_J = 0;
+    const TrajectoryResult r =
+        PenetrationModel(imitator, *law).solve({35, options->checks.angle_deg});
+    imitator.cap->energy_threshold_J = calibrated_threshold_J(r.cap->energy_J);
+    return imitator;
+  }
+};
+
+}  // namespace
+
+CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
+                             const CapCalibrationOptions& options) {
+  if (!imitator.cap) throw std::invalid_argument("calibrate_cap: the imitator has no cap");
+  if (!options.valid()) throw std::invalid_argument("CapCalibrationOptions: invalid");
+  const CalibrationProblem problem{&imitator, &law, &options};
+  const double max_face_mm = 0.98 * imitator.diameter_m * 1e3;
+  CapCalibration out;
+  out.free_names = {"collapse_coefficient", "face_diameter_mm",    "zone_stroke_mm[0]",
+                    "zone_stroke_mm[1]",    "zone_stroke_mm[2]",   "zone_thickness_mm[0]",
+                    "zone_thickness_mm[1]", "zone_thickness_mm[2]"};
+  // Thicknesses stay above the cut plus S6's extra cut, so the weakened cap exists.
+  const double min_t_mm =
+      1e3 * (imitator.cap->cut_depth_m + options.checks.weakened_extra_cut_m) + 0.05;
+  out.lower = {0.3, 15.0, 0.2, 0.2, 0.1, min_t_mm, min_t_mm, min_t_mm};
+  out.upper = {30.0, max_face_mm, 1.5, 1.5, 1.0, 2.0, 2.0, 2.0};
+  std::vector<double> x{imitator.cap->collapse_coefficient,
+                        std::clamp(imitator.cap->face_diameter_m * 1e3, 15.0, max_face_mm),
+                        std::clamp(imitator.cap->zones[0].stroke_m * 1e3, 0.2, 1.5),
+                        std::clamp(imitator.cap->zones[1].stroke_m * 1e3, 0.2, 1.5),
+                        std::clamp(imitator.cap->zones[2].stroke_m * 1e3, 0.1, 1.0)};
+  for (int i = 0; i < 3; ++i)
+    x.push_back(std::clamp(imitator.cap->zones[i].thickness_m * 1e3, min_t_mm, 2.0));
+  // Through the fitting core: GN_CRS2_LM (seeded) then LN_BOBYQA, the same bounds and
+  // objective, stopping early when all six are met (total violation 0).
+  std::vector<FreeConstant> constants;
+  for (std::size_t j = 0; j < x.size(); ++j)
+    constants.push_back({out.free_names[j], x[j], out.lower[j], out.upper[j], 1.0});
+  OptimizerOptions optimizer;
+  optimizer.global = GlobalMethod::crs2_lm;
+  optimizer.global_evaluations = options.global_evaluations;
+  optimizer.local_evaluations = options.local_evaluations;
+  optimizer.local_xtol_rel = 1e-6;
+  optimizer.stop_value = 0;
+  const Objective objective = [&](const std::vector<double>& values) {
+    const Imitator candidate = problem.imitator_for(values);
+    return weighted_violation(evaluate_study_checks(candidate, law, options.checks), options);
+  };
+  OptimizationReport best_report;
+  for (int start = 0; start < options.starts; ++start) {
+    optimizer.seed = options.seed + static_cast<std::uint32_t>(start);
+    OptimizationReport report = minimize(constants, objective, optimizer);
+    out.evaluations += report.evaluations;
+    out.start_objectives.push_back(report.objective);
+    if (start == 0 || report.objective < best_report.objective) {
+      best_report = std::move(report);
+      out.best_seed = optimizer.seed;
+    }
+    if (best_report.objective <= 0) break;  // all six met: no start can do better
+  }
+  x = best_report.values;
+  const Imitator best = problem.imitator_for(x);
+  out.cap = *best.cap;
+  out.checks = evaluate_study_checks(best, law, options.checks);
+  out.objective = weighted_violation(out.checks, options);
+  out.nlopt_result =
+      best_report.local_result.empty() ? best_report.global_result : best_report.local_result;
+  out.free_values = x;
+  return out;
+}
+
+}  // namespace soilpen

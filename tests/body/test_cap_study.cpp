@@ -1,0 +1,227 @@
+// The study's results S1-S6 (docs/validation.md, the source study) as regression tests with the default soil
+// and imitator, whose [cap] holds the calibration of fits/cap_trainer.json (`soilpen fit
+// cap`; `soilpen fit cap --check` prints S1-S6 for any imitator). S3, S4 and S5 are met.
+// S1, S2 and S6 are NOT met by the default: their tests are disabled rather than loosened.
+// Measured with `soilpen fit cap --check` (default soil, 80 deg), and why:
+//  - S1 vs S2 cannot both be met. While the cap crushes, the massless face transmits
+//    A_f sigma_n(u) at the face speed u = v - v_c, so per unit body travel the cap absorbs
+//    dE/dL = A_f sigma_n(u)(1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V): a ceiling whatever
+//    the zones, loads and rate law (cap_calibration.hpp; tested below). With S1's 2.5 mm
+//    (vertical, 2.54 mm of travel at 80 deg) and the face at its bound 0.98 x calibre
+//    (80.36 mm) the ceiling at 45 m/s is 16.4 J = 0.505 % of the impact energy, reached only
+//    by a single zone crushing with the face at exactly u* = 25.5 m/s that ends exactly at
+//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default (fitted to all six alike,
+//    8 starts, recalibrated 2026-12-17) sits at 0.41 % with the crush ending after 1.92-3.03
+//    mm (S1 value 3.03 mm at 45 m/s).
+//    Two alternative caps show the trade: data/imitators/trainer_cap_s1.toml (designed by
+//    hand) meets S1 (2.07-2.43 mm), S3, S4, S5 at 0.20 %; data/imitators/trainer_cap_s2s6.toml
+//    (calibrated with S1 weighted 0.001, fits/cap_trainer_s2s6.json) meets S2 (0.81 %), S3,
+//    S4, S5, S6 (+3.89 J) with the crush ending after 4.5-38 mm. The soft derived law is
+//    the cause: a flat face on it sees only sigma_n(45 m/s) = 6.4 MPa.
+//  - S6 (deeper cuts raise the margin at 35 m/s) fails for the default (-1.13 J) and for
+//    trainer_cap_s1 (-2.67 J). The cuts thin every zone's ligament (t - d), so under the
+//    energy criterion a weakened cap absorbs less in every zone it crushed anyway (most in
+//    the thin fast zones S1 needs); it gains only if a zone intact at 35 m/s becomes
+//    crushable, and a zone near its limit then crawls: a 10 % overstress needs
+//    (v_c/(2 D_i D))^(1/4) = 0.1 in the Cowper-Symonds law, v_c ~ 0.09 m/s. S6 is met only
+//    with a short thick zone 3 intact at 35 m/s and a long crush beyond S1's 2.5 mm
+//    (trainer_cap_s2s6: ligaments 0.25, 1.63, 1.69 mm; zone 3, 0.16 mm long, intact at 35 m/s).
+//  - Why the S2-S6 cap is not the default: its first fit (2026-12-16) had its margin from 45
+//    m/s in a zone crushed with little reserve, P(no initiation) 0.017 at 45 m/s (crude MC,
+//    2000 samples, seed 1). Refitted twice on 2026-12-17 (after the model's numerics changed:
+//    dc70e11, then the Dormand-Prince cap solve) it is another cap each time; the present one
+//    gives 0.003 (0.0011-0.0065) at 45 m/s and 0.52 at 35 m/s, against 0.0065 (0.0035-0.011)
+//    and 0.406 for the default (the default before 2026-12-17: 0.0045 and 0.365).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <vector>
+
+#include "soilpen/fitting/cap_calibration.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/penetration/trajectory.hpp"
+#include "soilpen/soil/soil_law.hpp"
+
+namespace {
+
+using namespace soilpen;
+
+const StudyChecks& default_checks() {
+  static const StudyChecks checks = [] {
+    const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+    const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer.toml");
+    return evaluate_study_checks(imitator, derive_soil_law(soil).law);
+  }();
+  return checks;
+}
+
+const StudyCheck& check(const std::string& id) {
+  for (const auto& c : default_checks().checks)
+    if (c.id == id) return c;
+  throw std::out_of_range(id);
+}
+
+// S1: the cap's crush ends within the first 2.0-2.5 mm of penetration at 35-57 m/s.
+TEST(CapStudy, DISABLED_S1_CrushEndsWithinFirstTwoAndAHalfMillimetres) {
+  for (double d : default_checks().complete_depth_m) {
+    EXPECT_GE(d, 2.0e-3);
+    EXPECT_LE(d, 2.5e-3);
+  }
+}
+
+// S2: the cap takes 0.5-2 % of the impact energy at 45 m/s.
+TEST(CapStudy, DISABLED_S2_CapTakesAboutOnePercentAt45) {
+  EXPECT_GE(default_checks().energy_fraction_45, 0.005);
+  EXPECT_LE(default_checks().energy_fraction_45, 0.02);
+}
+
+// S3: the contact force on the cap peaks within the first 10 % of the final path.
+TEST(CapStudy, S3_CapForcePeaksAtTheBeginning) {
+  EXPECT_TRUE(check("S3").met()) << check("S3").value;
+  EXPECT_LE(check("S3").value, 0.1);
+}
+
+// S4: the final crush differs by < 20 % across the four velocities, the depth clearly.
+TEST(CapStudy, S4_CrushAlikeDepthNot) {
+  const auto& c = default_checks();
+  EXPECT_LT(check("S4").value, 0.2);
+  EXPECT_GT(c.depth_m[3], 1.1 * c.depth_m[0]);
+}
+
+// S5: on the limit at 35 m/s (|margin| <= 10 % of the threshold), >= +20 % at 45-57 m/s.
+TEST(CapStudy, S5_OnTheLimitAt35PositiveAbove) {
+  const auto& c = default_checks();
+  const double threshold = c.energy_J[0] - c.margin_J[0];
+  ASSERT_GT(threshold, 0);
+  EXPECT_LE(std::abs(c.margin_J[0]), 0.1 * threshold);
+  for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold) << c.velocities[i];
+}
+
+// S6: a weakened cap (deeper cuts) raises the margin at 35 m/s.
+TEST(CapStudy, DISABLED_S6_DeeperCutsRaiseTheMarginAt35) {
+  EXPECT_GT(default_checks().weakened_margin_35_J, default_checks().margin_J[0]);
+}
+
+// The closed-form maximiser u* of f(u) = sigma_n(u) (1 - u/V) (cap_calibration.hpp) against a
+// dense grid on [0+, V], for laws with and without static, linear and inertial terms
+// (including one whose maximum is at the end u = 0+). Tolerance: f(u*) within 1e-12 of the
+// grid's best (which cannot exceed the true maximum), u* within two grid steps.
+TEST(CapStudy, MasslessFaceCeilingSpeedIsTheMaximiser) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  std::vector<ResistanceLaw> laws{derive_soil_law(soil).law};
+  const auto make = [](double R, double B, double C) {
+    ResistanceLaw law;
+    law.static_Pa = R;
+    law.inertial_B = B;
+    law.linear_Pa_s_per_m = C;
+    law.density_kg_m3 = 1700;
+    return law;
+  };
+  laws.push_back(make(2e5, 0.9, 0));
+  laws.push_back(make(1e5, 0, 8e4));
+  laws.push_back(make(5e6, 0.8, 0));  // R dominates: the maximum is at u = 0+
+  for (const ResistanceLaw& law : laws) {
+    for (double V : {20.0, 35.0, 45.0, 57.0}) {
+      const auto f = [&](double u) {
+        return (law.static_Pa +
+                (law.linear_Pa_s_per_m + law.inertial_B * law.density_kg_m3 * u) * u) *
+               (1 - u / V);
+      };
+      const int n = 200000;
+      double best = f(0), best_u = 0;
+      for (int i = 1; i <= n; ++i) {
+        const double u = V * i / n;
+        if (f(u) > best) best = f(u), best_u = u;
+      }
+      const double u_star = massless_face_ceiling_speed_mps(law, V);
+      EXPECT_GE(f(u_star), best * (1 - 1e-12)) << V;
+      EXPECT_NEAR(u_star, best_u, 2 * V / n) << V;
+      EXPECT_NEAR(massless_face_energy_ceiling_J(2.0, law, V, 3e-3), 2.0 * 3e-3 * f(u_star),
+                  1e-12 * f(u_star));
+    }
+  }
+}
+
+// The ceiling is a theorem of the massless-face balance: the model's cap energy never
+// exceeds A_f L max_u sigma_n(u)(1 - u/V), L the body travel at which the crush ended, for
+// the calibrated cap, the assumed one and the S1 design, at slow to fast impacts and two
+// angles. Tolerance 1e-7 relative (the trajectory runs at rel_tol 1e-9). It is why S1 and S2
+// cannot both be met: see the header comment.
+TEST(CapStudy, CapEnergyNeverExceedsTheMasslessFaceCeiling) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const ResistanceLaw law = derive_soil_law(soil).law;
+  int crushed = 0;
+  for (const char* file : {"trainer.toml", "trainer_assumed_cap.toml", "trainer_cap_s1.toml"}) {
+    const Imitator imitator = read_imitator(default_data_dir() / "imitators" / file);
+    const double d = imitator.cap->face_diameter_m;
+    const double area = 0.25 * std::numbers::pi * d * d;
+    const PenetrationModel model(imitator, law);
+    for (double angle : {80.0, 45.0}) {
+      const double sin_angle = std::sin(angle * std::numbers::pi / 180);
+      for (double v : {20.0, 35.0, 45.0, 52.0, 57.0, 80.0}) {
+        const CapResult cap = *model.solve({v, angle}).cap;
+        if (cap.crush_m == 0) {
+          EXPECT_EQ(cap.energy_J, 0.0) << file << " " << v;
+          continue;
+        }
+        ++crushed;
+        const double travel = cap.crush_complete_at_depth_m / sin_angle;
+        const double ceiling = massless_face_energy_ceiling_J(area, law, v, travel);
+        EXPECT_LE(cap.energy_J, ceiling * (1 + 1e-7)) << file << " " << v << " " << angle;
+        EXPECT_GT(cap.energy_J, 0.0) << file << " " << v;
+      }
+    }
+  }
+  EXPECT_GE(crushed, 20);  // the check ran on crushing caps, not on intact ones
+}
+
+// S1 can be met with the assumed geometry, at the cost of S2: the hand-designed cap of
+// data/imitators/trainer_cap_s1.toml (thin fast zones 1-2, a thick short zone 3 intact at
+// 35 m/s) meets S1, S3, S4 and S5, and takes only 0.20 % of the impact energy at 45 m/s.
+TEST(CapStudy, AnS1CapMeetsS1S3S4S5ButNotS2) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer_cap_s1.toml");
+  const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law);
+  for (const StudyCheck& k : c.checks) {
+    const bool expect_met = k.id == "S1" || k.id == "S3" || k.id == "S4" || k.id == "S5";
+    EXPECT_EQ(k.met(), expect_met) << k.id << " " << k.value;
+  }
+  for (double d : c.complete_depth_m) {
+    EXPECT_GE(d, 2.0e-3);
+    EXPECT_LE(d, 2.5e-3);
+  }
+  EXPECT_LT(c.energy_fraction_45, 0.005);
+}
+
+// The cap calibrated to S2-S6 (`soilpen fit cap --s1-weight 0.001 --interior-margins`,
+// fits/cap_trainer_s2s6.json, pasted into data/imitators/trainer_cap_s2s6.toml) meets S2,
+// S3, S4, S5 and S6 with the default soil, not S1 (and the file holds the record's cap).
+TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const Imitator imitator =
+      read_imitator(default_data_dir() / "imitators" / "trainer_cap_s2s6.toml");
+  const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law);
+  for (const StudyCheck& k : c.checks) EXPECT_EQ(k.met(), k.id != "S1") << k.id << " " << k.value;
+  EXPECT_GE(c.energy_fraction_45, 0.005);  // S2
+  EXPECT_LE(c.energy_fraction_45, 0.02);
+  EXPECT_GT(c.weakened_margin_35_J, c.margin_J[0]);  // S6
+  const double threshold = c.energy_J[0] - c.margin_J[0];
+  EXPECT_LE(std::abs(c.margin_J[0]), 0.1 * threshold);  // S5
+  for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold);
+
+  std::ifstream in(std::filesystem::path(SOILPEN_SOURCE_DIR) / "fits" / "cap_trainer_s2s6.json");
+  const nlohmann::json cap = nlohmann::json::parse(in).at("cap");
+  EXPECT_DOUBLE_EQ(imitator.cap->collapse_coefficient, cap.at("collapse_coefficient"));
+  EXPECT_DOUBLE_EQ(imitator.cap->energy_threshold_J, cap.at("energy_threshold_J"));
+  EXPECT_DOUBLE_EQ(imitator.cap->face_diameter_m * 1e3, cap.at("face_diameter_mm"));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(imitator.cap->zones[i].thickness_m * 1e3, cap.at("zone_thickness_mm")[i]);
+    EXPECT_DOUBLE_EQ(imitator.cap->zones[i].stroke_m * 1e3, cap.at("zone_stroke_mm")[i]);
+  }
+}
+
+}  // namespace
