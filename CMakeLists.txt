@@ -79,6 +79,18 @@ if(SOILPEN_BUILD_TESTS)
   set(SOILPEN_TEST_ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/test-cache")
   gtest_discover_tests(soilpen_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SOILPEN_TEST_ENVIRONMENT}")
+  # Examples as tests: every `console` block of the README and of the user guide is run with
+  # this build's soilpen and its output matched (tools/doc_examples), so the docs cannot rot.
+  file(GLOB SOILPEN_DOC_PAGES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/docs/guide/*.md)
+  list(PREPEND SOILPEN_DOC_PAGES ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
+  foreach(page ${SOILPEN_DOC_PAGES})
+    get_filename_component(page_name ${page} NAME_WE)
+    add_test(NAME DocExamples.${page_name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/doc_examples $<TARGET_FILE:soilpen> ${page}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(DocExamples.${page_name} PROPERTIES
+                         ENVIRONMENT "${SOILPEN_TEST_ENVIRONMENT}" TIMEOUT 600)
+  endforeach()
   # The hidden-effect suite of `diagnose` (tests/hidden): minutes, not seconds, so it carries
   # the label `long` (`ctest -LE long` skips it; the sanitizer pass of tools/check does).
   file(GLOB SOILPEN_HIDDEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/hidden/*.cpp)
