@@ -3,18 +3,50 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <ctime>
 #include <filesystem>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
+#include "soilpen/soil/soil_law.hpp"
 
 namespace soilpen::cli {
+
+Format parse_format(const std::string& value, const std::string& option) {
+  if (value == "text") return Format::text;
+  if (value == "json") return Format::json;
+  bad_option(option, "text or json", "'" + value + "'");
+}
+
+void TextBlock::print(std::ostream& out, const std::string& indent) const {
+  std::size_t width = 0;
+  for (const auto& [label, value] : rows_) width = std::max(width, label.size());
+  for (const auto& [label, value] : rows_) {
+    out << indent << fmt::format("{:<{}}  {}\n", label, width, value);
+  }
+}
+
+std::string num(double x, const char* unit) {
+  std::string s = fmt::format("{:.6g}", x);
+  if (*unit != '\0') s += fmt::format(" {}", unit);
+  return s;
+}
+
+nlohmann::ordered_json law_json(const SoilLaw& soil_law) {
+  const ResistanceLaw& law = soil_law.law;
+  return nlohmann::ordered_json{{"static_Pa", law.static_Pa},
+                                {"inertial_B", law.inertial_B},
+                                {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
+                                {"density_kg_m3", law.density_kg_m3},
+                                {"source", soil_law.from_override ? "override" : "derived"}};
+}
 
 void bad_option(const std::string& option, const std::string& expected, const std::string& got) {
   throw std::invalid_argument(fmt::format("{}: expected {}, got {}", option, expected, got));

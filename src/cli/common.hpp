@@ -2,16 +2,43 @@
 // that a result holds only finite numbers, the default input files and small JSON writers.
 #pragma once
 
+#include <iosfwd>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "soilpen/soil/resistance_law.hpp"
 
 namespace soilpen {
 struct FittedConstant;
-}
+struct SoilLaw;
+}  // namespace soilpen
 
 namespace soilpen::cli {
+
+enum class Format { text, json };
+
+/// Parses "text" or "json"; throws std::invalid_argument naming `option` otherwise.
+Format parse_format(const std::string& value, const std::string& option);
+
+/// Rows of "label  value unit", labels padded to a common width.
+class TextBlock {
+ public:
+  void row(std::string label, std::string value) {
+    rows_.emplace_back(std::move(label), std::move(value));
+  }
+  void print(std::ostream& out, const std::string& indent = "") const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> rows_;
+};
+
+/// `x` with 6 significant digits, then " `unit`" when `unit` is not empty.
+std::string num(double x, const char* unit = "");
+
+/// The law's constants and its source ("override" from the soil file, or "derived").
+nlohmann::ordered_json law_json(const SoilLaw& soil_law);
 
 /// Throws std::invalid_argument "`option`: expected `expected`, got `got`".
 [[noreturn]] void bad_option(const std::string& option, const std::string& expected,

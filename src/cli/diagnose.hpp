@@ -7,7 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "common.hpp"
+#include "options.hpp"
+
+namespace CLI {
+class App;
+}
 
 namespace soilpen::cli {
 
@@ -35,5 +40,8 @@ struct DiagnoseArgs {
 };
 
 void run_diagnose(const DiagnoseArgs& args, std::ostream& out);
+
+/// Registers `diagnose` on `app`; its callback runs it on `invocation.out`.
+void add_diagnose(CLI::App& app, const Invocation& invocation);
 
 }  // namespace soilpen::cli

@@ -7,9 +7,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
@@ -377,6 +379,77 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
     return;
   }
   print_text(out, record, soil, imitator, cal, out_file);
+}
+
+void add_fit(CLI::App& app, const Invocation& invocation) {
+  CLI::App* fit = app.add_subcommand("fit", "");
+  fit->require_subcommand(0, 1);
+  struct Command {
+    FitCapArgs args;
+    std::string format = "text";
+  };
+  const auto command = std::make_shared<Command>();
+  FitCapArgs& a = command->args;
+  CLI::App* sub = fit->add_subcommand(
+      "cap",
+      "Calibrate the detonator cap's free constants (collapse coefficient, face diameter, zone "
+      "strokes and thicknesses; the energy threshold follows) to the source study's results "
+      "S1-S6 with NLopt (GN_CRS2_LM, seeded, then LN_BOBYQA); writes the record and prints a "
+      "summary with a ready-to-paste [cap] table.");
+  add_soil_option(*sub, a.soil_file);
+  add_imitator_option(*sub, a.imitator_file, " with a [cap] table");
+  sub->add_option(
+         "--out", a.out_file,
+         "Record to write, in an existing folder (default: " + default_cap_fit_file() + ")")
+      ->type_name("FILE.json");
+  sub->add_option("--seed", a.options.seed,
+                  "Seed of the global stage (nlopt::srand); the same seed gives the same fit")
+      ->capture_default_str()
+      ->type_name("N");
+  sub->add_option("--global-evals", a.options.global_evaluations,
+                  "Evaluation budget of the global stage GN_CRS2_LM (> 0)")
+      ->capture_default_str()
+      ->type_name("N");
+  sub->add_option("--starts", a.options.starts,
+                  "Independent starts, seeds --seed, --seed + 1, ...; the lowest objective is "
+                  "kept (1 to 1000)")
+      ->capture_default_str()
+      ->type_name("N");
+  sub->add_option("--local-evals", a.options.local_evaluations,
+                  "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
+      ->capture_default_str()
+      ->type_name("N");
+  sub->add_option("--s1-weight", a.options.s1_weight,
+                  "Weight of S1 in the objective (S2-S6 weigh 1); S1 and S2 exclude each other "
+                  "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
+      ->capture_default_str()
+      ->type_name("W");
+  sub->add_flag("--interior-margins", a.options.interior_margins,
+                "Aim inside S2, S4, S5, S6 by a margin (robust, not met by round-off)");
+  sub->add_flag("--check", a.check_only,
+                "No fit, nothing written: evaluate S1-S6 for the imitator's [cap] as given, "
+                "with the massless-face ceiling of the cap energy per velocity");
+  add_format_option(*sub, command->format, {"text", "json"});
+  sub->callback([command, &invocation] {
+    command->args.format = parse_format(command->format, "--format");
+    command->args.command_line = invocation.command_line;
+    run_fit_cap(command->args, invocation.out);
+  });
+
+  add_fit_data_targets(*fit, invocation);
+
+  // The targets named in the help and in the message for a missing one are those registered.
+  const std::string targets = join_names(subcommand_names(*fit));
+  fit->description(
+      "Fit model constants and write a JSON provenance record to the project's fits/ folder. "
+      "Targets: " +
+      targets + ".");
+  fit->callback([fit, targets] {
+    if (!fit->get_subcommands().empty()) return;
+    std::string help = fit->help("soilpen");
+    if (!help.empty() && help.back() == '\n') help.pop_back();
+    throw std::invalid_argument("fit needs a target (" + targets + ")\n" + help);
+  });
 }
 
 }  // namespace soilpen::cli

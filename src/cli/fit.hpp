@@ -10,8 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "common.hpp"
+#include "options.hpp"
 #include "soilpen/fitting/cap_calibration.hpp"
+
+namespace CLI {
+class App;
+}
 
 namespace soilpen::cli {
 
@@ -71,5 +76,13 @@ std::string default_data_fit_file(FitTarget target, const std::string& data_file
 /// `soilpen fit hydrostat|penetration|force`: reads the data, fits through the fitting core,
 /// writes the record atomically and prints a summary (text) or the record (json).
 void run_fit_data(const FitDataArgs& args, std::ostream& out);
+
+/// Registers the `fit` group and its targets on `app`; a target's callback runs it on
+/// `invocation.out`, `fit` without a target is bad input naming the registered targets.
+void add_fit(CLI::App& app, const Invocation& invocation);
+
+/// Registers the data fits `hydrostat`, `penetration` and `force` on the `fit` group
+/// (fit_data.cpp).
+void add_fit_data_targets(CLI::App& fit, const Invocation& invocation);
 
 }  // namespace soilpen::cli

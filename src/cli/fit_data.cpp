@@ -4,9 +4,11 @@
 // command, version and time) written atomically, and a summary.
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
@@ -391,6 +393,90 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
     return;
   }
   print_summary(out, record, report, unit, out_file);
+}
+
+void add_fit_data_targets(CLI::App& fit, const Invocation& invocation) {
+  // One registration for the three data fits: they share their options.
+  struct Command {
+    FitDataArgs args;
+    std::string format = "text";
+    bool no_cap = false;
+    bool no_filter = false;
+  };
+  const auto add_target = [&](FitTarget target, const char* name, const std::string& description,
+                              const std::string& data_help) {
+    const auto command = std::make_shared<Command>();
+    command->args.target = target;
+    CLI::App* sub = fit.add_subcommand(name, description);
+    FitDataArgs& a = command->args;
+    sub->add_option("--data", a.data_file, data_help)->required()->type_name("CSV");
+    sub->add_option("--out", a.out_file,
+                    "Record to write, in an existing folder (default: <source>/fits/" +
+                        std::string(name) + "_<data file stem>.json)")
+        ->type_name("FILE.json");
+    if (target != FitTarget::hydrostat) {
+      add_soil_option(*sub, a.soil_file);
+      add_imitator_option(*sub, a.imitator_file);
+      sub->add_option("--free", a.free,
+                      "Constants to fit: static_Pa, inertial_B, linear_Pa_s_per_m, friction_soil")
+          ->delimiter(',')
+          ->capture_default_str()
+          ->type_name("NAME[,NAME...]");
+      sub->add_option("--bound", a.bounds,
+                      "Bounds of a free constant, overriding the default (repeatable)")
+          ->type_name("NAME=LO:HI");
+      sub->add_option("--threads", a.threads, "Threads for the model's solves (1..256)")
+          ->capture_default_str()
+          ->type_name("T");
+      sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
+    }
+    sub->add_option("--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
+        ->capture_default_str();
+    sub->add_option("--local", a.local, "Local polish: bobyqa, cobyla, neldermead or sbplx")
+        ->capture_default_str();
+    sub->add_option("--global-evals", a.global_evaluations,
+                    "Evaluation budget of the global stage (default: the target's)")
+        ->type_name("N");
+    sub->add_option("--local-evals", a.local_evaluations,
+                    "Evaluation budget of the local polish (default: the target's)")
+        ->type_name("N");
+    sub->add_option("--seed", a.seed, "Seed of the global stage and of the bootstrap")
+        ->capture_default_str()
+        ->type_name("N");
+    sub->add_option("--bootstrap", a.bootstrap,
+                    "Bootstrap resamples (case resampling, warm-started refits; 0: none)")
+        ->capture_default_str()
+        ->type_name("N");
+    add_format_option(*sub, command->format, {"text", "json"});
+    if (target == FitTarget::force) {
+      sub->add_option("--velocity", a.velocity_mps, "The shot's impact velocity, m/s")
+          ->required()
+          ->type_name("V");
+      sub->add_option("--angle", a.angle_deg, "The shot's impact angle, degrees")
+          ->required()
+          ->type_name("DEG");
+      sub->add_flag("--no-filter", command->no_filter,
+                    "Compare the history unfiltered (it is already filtered)");
+    }
+    sub->callback([command, &invocation] {
+      FitDataArgs& args = command->args;
+      args.format = parse_format(command->format, "--format");
+      args.use_cap = !command->no_cap;
+      args.filter_data = !command->no_filter;
+      args.command_line = invocation.command_line;
+      run_fit_data(args, invocation.out);
+    });
+  };
+  add_target(FitTarget::hydrostat, "hydrostat",
+             "Fit the locking hydrostat p = K0 e / (1 - e/e_lock)^m to compression data.",
+             "Compression data: ln_volume_ratio, pressure_MPa");
+  add_target(FitTarget::penetration, "penetration",
+             "Fit resistance-law constants (and optionally friction) to observed depths.",
+             "Observations: velocity_mps, angle_deg, depth_m [, sigma_m, mass_kg, soil, ...]");
+  add_target(FitTarget::force, "force",
+             "Fit resistance-law constants to a contact-force history (t or depth, force), both "
+             "filtered with the same CFC filter before comparison.",
+             "Force history: t_s and/or depth_m, force_N [, sigma_N]");
 }
 
 }  // namespace soilpen::cli

@@ -8,6 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "options.hpp"
+
+namespace CLI {
+class App;
+}
+
 namespace soilpen::cli {
 
 struct GenerateArgs {
@@ -40,5 +46,8 @@ struct GenerateArgs {
 };
 
 void run_generate(const GenerateArgs& args, std::ostream& out);
+
+/// Registers `generate` on `app`; its callback runs it on `invocation.out`.
+void add_generate(CLI::App& app, const Invocation& invocation);
 
 }  // namespace soilpen::cli

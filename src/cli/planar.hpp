@@ -3,7 +3,7 @@
 
 #include <ostream>
 
-#include "commands.hpp"
+#include "simulate.hpp"
 
 namespace soilpen::cli {
 

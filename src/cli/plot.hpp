@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "commands.hpp"
+#include "simulate.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 
 namespace soilpen::cli {

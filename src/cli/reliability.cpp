@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -254,10 +255,23 @@ void print_text(const json& j, std::ostream& out) {
   }
 }
 
-}  // namespace
+/// What every method's run shares: the options, the spec and its limit state, where the
+/// limit state is evaluated, and the identity a checkpoint must match.
+struct MethodRun {
+  const ReliabilityArgs& args;
+  const UncertaintySpec& spec;
+  const CapLimitState& model;
+  const LimitStateFunction& g;
+  Evaluator& evaluator;
+  const ProgressFunction& progress;
+  const json& identity;
+  bool root = true;
+  int d = 0;
+};
 
-void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
-  const std::string method = args.method;
+/// Checks the options that do not need the spec; returns the parsed --evidence.
+std::optional<Evidence> validate_args(const ReliabilityArgs& args) {
+  const std::string& method = args.method;
   if (method != "mc" && method != "form" && method != "is" && method != "subset" &&
       method != "sobol")
     bad_option("--method", "mc, form, is, subset or sobol", "'" + method + "'");
@@ -277,6 +291,263 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   if (!args.evidence.empty()) evidence = parse_evidence(args.evidence);
   if (evidence && method == "sobol")
     bad_option("--evidence", "a method that estimates P_f (mc, form, is, subset)", "sobol");
+  return evidence;
+}
+
+/// Crude Monte Carlo; returns P_f.
+double run_mc(const MethodRun& r, json& j) {
+  const ReliabilityArgs& args = r.args;
+  MonteCarloOptions o;
+  o.seed = args.seed;
+  // With a target CoV and no limit: up to 1e6 samples.
+  o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 1000000 : 10000;
+  o.target_cov = args.target_cov;
+  const auto cp = open_resumable<MonteCarloState>(args.checkpoint, r.identity, r.root);
+  const MonteCarloResult m =
+      crude_monte_carlo(r.d, r.g, r.evaluator, o, cp.start(), cp.on_batch, r.progress);
+  put_estimate(j, m.p_failure, m.ci_low, m.ci_high, o.confidence, m.cov);
+  j["samples"] = m.state.samples;
+  j["failures"] = m.state.failures;
+  j["target_cov"] = args.target_cov;
+  j["reached_target_cov"] = m.reached_target_cov;
+  j["model_calls"] = m.model_calls;
+  j["resumed_from"] = cp.resumed_from();
+  j["solver_failure_count"] = m.state.solver_failures.size();
+  j["solver_failures"] = failures_json(r.model, m.state.solver_failures);
+  return m.p_failure;
+}
+
+/// The design-point search's keys (unless --local-form) and its warnings.
+json put_design_point_search(const MethodRun& r, const FormResult& local,
+                             const DesignPointSearch& search, json& j) {
+  json warnings = json::array();
+  if (r.args.local_form) return warnings;
+  const FormResult& f = search.result;
+  j["design_point_search"] = {{"moved", search.moved},
+                              {"directions", search.directions},
+                              {"scan_radius_u", search.scan_radius},
+                              {"failing_directions", search.failing_directions},
+                              {"first_failing_radius_u", search.first_failing_radius},
+                              {"polish_status", search.polish_status},
+                              {"model_calls", search.model_calls},
+                              {"solver_failure_count", search.solver_failures.size()},
+                              {"solver_failures", failures_json(r.model, search.solver_failures)}};
+  if (search.moved) {
+    j["form_local"] = {{"beta", local.beta},
+                       {"p_failure", local.p_failure},
+                       {"converged", local.converged},
+                       {"iterations", local.iterations},
+                       {"g_at_design_point_J", local.g_at_design_point},
+                       {"design_point", named_values(r.model, local.design_point)},
+                       {"design_point_u", local.design_point}};
+    warnings.push_back(fmt::format(
+        "HL-RF converged to a local design point (beta = {:.4g}); the search over {} "
+        "directions found a failure point at |u| = {:.4g} (g = {:.4g} J): beta, the design "
+        "point and importance (u*/beta) are that point's, HL-RF's are under form_local",
+        local.beta, search.directions, f.beta, f.g_at_design_point));
+  }
+  if (!search.solver_failures.empty())
+    warnings.push_back(fmt::format(
+        "{} solves of the design-point search failed (listed under design_point_search); "
+        "their directions were not searched further",
+        search.solver_failures.size()));
+  return warnings;
+}
+
+/// FORM's check of its own assumptions (form_check) with a warning per finding appended to
+/// `warnings`; returns the check's model calls.
+std::uint64_t put_form_check(const MethodRun& r, const FormResult& f, json& warnings, json& j) {
+  const UncertaintySpec& spec = r.spec;
+  // FORM assumes a smooth g whose nearest failure point is u*: probe that (the default
+  // cap's limit state has kinks where a zone's crush starts or stops).
+  const FormCheck check = check_form(r.d, r.g, r.evaluator, f);
+  auto ray_name = [&](const FormCheckFinding& x) {
+    return x.axis < 0 ? std::string("the ray to the design point")
+                      : fmt::format("the {}{} axis", x.sign < 0 ? "-" : "+",
+                                    to_string(spec.inputs[x.axis].name));
+  };
+  json findings = json::array();
+  for (const FormCheckFinding& x : check.findings) {
+    const char* kind = x.kind == FormCheckFinding::Kind::slope_jump       ? "slope_jump"
+                       : x.kind == FormCheckFinding::Kind::nearer_failure ? "nearer_failure"
+                                                                          : "solver_failure";
+    json item = {
+        {"kind", kind},
+        {"ray", x.axis < 0 ? std::string("design_point") : to_string(spec.inputs[x.axis].name)},
+        {"sign", x.sign},
+        {"radius_u", x.radius},
+        {"g_J", number_or_null(x.g)}};
+    if (x.kind == FormCheckFinding::Kind::slope_jump) {
+      item["second_difference_J"] = x.second_difference;
+      item["fall_ratio"] = number_or_null(x.fall_ratio);
+    }
+    if (!x.message.empty()) item["message"] = x.message;
+    findings.push_back(item);
+    if (x.kind == FormCheckFinding::Kind::slope_jump)
+      warnings.push_back(fmt::format(
+          "the limit state is not smooth: along {} its slope jumps at |u| = {:.3g} (g = "
+          "{:.4g} J): FORM's beta is not reliable here, use mc, is or subset",
+          ray_name(x), x.radius, x.g));
+    else if (x.kind == FormCheckFinding::Kind::nearer_failure)
+      warnings.push_back(fmt::format(
+          "along {} the limit state fails at |u| = {:.3g} < beta = {:.3g} (g = {:.4g} J): "
+          "the design point is not the nearest failure point, FORM's beta is not reliable "
+          "here, use mc, is or subset",
+          ray_name(x), x.radius, f.beta, x.g));
+    else
+      warnings.push_back(fmt::format("the check's solve failed along {} at |u| = {:.3g}: {}",
+                                     ray_name(x), x.radius, x.message));
+  }
+  j["form_check"] = {
+      {"smooth", check.smooth()}, {"model_calls", check.model_calls}, {"findings", findings}};
+  return check.model_calls;
+}
+
+/// FORM, or importance sampling centred on FORM's design point; returns P_f.
+double run_form_or_is(const MethodRun& r, json& j) {
+  const ReliabilityArgs& args = r.args;
+  const std::string& method = args.method;
+  // HL-RF's local design point, then (unless --local-form) the search for a nearer failure
+  // point behind a kink (reliability.hpp); f is the nearest found.
+  const FormResult local = form(r.d, r.g, r.evaluator);
+  DesignPointSearch search;
+  search.result = local;
+  if (!args.local_form) {
+    DesignPointSearchOptions so;
+    so.seed = args.seed;
+    search = search_design_point(r.d, r.g, r.evaluator, local, so);
+  }
+  const FormResult& f = search.result;
+  json design = named_values(r.model, f.design_point), importance = json::object(),
+       alpha = json::object();
+  for (int k = 0; k < r.d; ++k) {
+    importance[to_string(r.spec.inputs[k].name)] = f.alpha[k] * f.alpha[k];
+    alpha[to_string(r.spec.inputs[k].name)] = f.alpha[k];
+  }
+  double p_failure = 0;
+  if (method == "form") {
+    p_failure = f.p_failure;
+    j["p_initiation"] = 1 - f.p_failure;
+    j["p_failure"] = f.p_failure;
+    j["ci_low"] = nullptr;  // FORM is an approximation, not an estimate with an interval
+    j["ci_high"] = nullptr;
+    j["cov"] = nullptr;
+  }
+  j["beta"] = f.beta;
+  j["form_p_failure"] = f.p_failure;
+  j["form_converged"] = f.converged;
+  j["form_iterations"] = f.iterations;
+  j["g_at_median_J"] = f.g_at_origin;
+  j["g_at_design_point_J"] = f.g_at_design_point;
+  j["design_point"] = design;
+  j["design_point_u"] = f.design_point;
+  j["importance"] = importance;
+  j["alpha"] = alpha;
+  std::uint64_t calls = f.model_calls + search.model_calls;
+  json warnings = put_design_point_search(r, local, search, j);
+  if (method == "form") calls += put_form_check(r, f, warnings, j);
+  j["warnings"] = warnings;
+  std::vector<SolverFailure> failures;
+  if (method == "is") {
+    ImportanceOptions o;
+    o.seed = args.seed;
+    o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 100000 : 2000;
+    o.target_cov = args.target_cov;
+    const auto cp = open_resumable<ImportanceState>(args.checkpoint, r.identity, r.root);
+    const ImportanceResult s = importance_sampling(r.d, r.g, r.evaluator, f.design_point, o,
+                                                   cp.start(), cp.on_batch, r.progress);
+    p_failure = s.p_failure;
+    put_estimate(j, s.p_failure, s.ci_low, s.ci_high, 0.95, s.cov);
+    j["samples"] = s.state.samples;
+    j["hits"] = s.state.hits;
+    j["target_cov"] = args.target_cov;
+    j["reached_target_cov"] = s.reached_target_cov;
+    j["resumed_from"] = cp.resumed_from();
+    calls += s.model_calls;
+    failures = s.state.solver_failures;
+  }
+  j["model_calls"] = calls;
+  j["solver_failure_count"] = failures.size();
+  j["solver_failures"] = failures_json(r.model, failures);
+  return p_failure;
+}
+
+/// Subset simulation; returns P_f.
+double run_subset(const MethodRun& r, json& j) {
+  SubsetOptions o;
+  o.seed = r.args.seed;
+  o.samples_per_level = r.args.samples ? r.args.samples : 1000;
+  if (!o.valid())
+    bad_option("--samples", "samples per level, a multiple of 10 (p0 = 0.1)",
+               std::to_string(o.samples_per_level));
+  const SubsetResult s = subset_simulation(r.d, r.g, r.evaluator, o, r.progress);
+  put_estimate(j, s.p_failure, s.ci_low, s.ci_high, 0.95, s.cov);
+  j["samples_per_level"] = o.samples_per_level;
+  j["reached_failure_domain"] = s.reached_failure_domain;
+  json levels = json::array();
+  for (const SubsetLevel& l : s.levels)
+    levels.push_back({{"threshold_J", l.threshold},
+                      {"conditional_probability", l.conditional_probability},
+                      {"cov", number_or_null(l.cov)},
+                      {"acceptance_rate", l.acceptance_rate}});
+  j["levels"] = levels;
+  j["model_calls"] = s.model_calls;
+  j["solver_failure_count"] = s.solver_failures.size();
+  j["solver_failures"] = failures_json(r.model, s.solver_failures);
+  return s.p_failure;
+}
+
+/// Sobol indices of the margin (no P_f: returns 0).
+double run_sobol(const MethodRun& r, json& j) {
+  SobolOptions o;
+  o.seed = r.args.seed;
+  o.samples = r.args.samples ? r.args.samples : 500;
+  if (!o.valid()) bad_option("--samples", "N >= 2", std::to_string(o.samples));
+  const SobolResult s = sobol_indices(r.d, r.g, r.evaluator, o, r.progress);
+  json indices = json::object();
+  for (int k = 0; k < r.d; ++k)
+    indices[to_string(r.spec.inputs[k].name)] = {{"first", s.first[k]},
+                                                 {"first_se", s.first_se[k]},
+                                                 {"total", s.total[k]},
+                                                 {"total_se", s.total_se[k]}};
+  j["quantity"] = "margin_J";
+  j["margin_mean_J"] = s.mean;
+  j["margin_variance_J2"] = s.variance;
+  j["samples"] = o.samples;
+  j["sobol"] = indices;
+  j["model_calls"] = s.model_calls;
+  j["solver_failure_count"] = 0;
+  j["solver_failures"] = json::array();
+  return 0;
+}
+
+/// The field record combined with the model's P_f (the "evidence" key).
+json evidence_json(const Evidence& evidence, double p_failure, double prior_weight) {
+  EvidenceOptions eo;
+  eo.successes = evidence.successes;
+  eo.trials = evidence.trials;
+  eo.prior_weight = prior_weight;
+  const EvidenceResult e = combine_evidence(p_failure, eo);
+  return {{"successes", e.successes},
+          {"trials", e.trials},
+          {"confidence", e.confidence},
+          {"reliability_lower_bound", e.reliability_lower_bound},
+          {"prior_weight", prior_weight},
+          {"prior_a", e.prior_a},
+          {"prior_b", e.prior_b},
+          {"posterior_a", e.posterior_a},
+          {"posterior_b", e.posterior_b},
+          {"posterior_mean", e.posterior_mean},
+          {"posterior_lower_bound", e.posterior_lower_bound},
+          {"record_probability", e.record_probability},
+          {"contradicts_model", e.contradicts_model}};
+}
+
+}  // namespace
+
+void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
+  const std::string method = args.method;
+  const std::optional<Evidence> evidence = validate_args(args);
 
   const std::string spec_file =
       args.spec_file.empty()
@@ -308,7 +579,6 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   j["method"] = method;
   j["spec"] = spec_file;
   j["spec_name"] = spec.name;
-  double p_failure = 0;
   json identity = {{"method", method},
                    {"spec_sha256", sha256_file(spec_file)},
                    {"seed", args.seed},
@@ -316,247 +586,67 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   // Importance sampling is centred on the design point, which --local-form changes.
   if (method == "is") identity["local_form"] = args.local_form;
 
-  if (method == "mc") {
-    MonteCarloOptions o;
-    o.seed = args.seed;
-    // With a target CoV and no limit: up to 1e6 samples.
-    o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 1000000 : 10000;
-    o.target_cov = args.target_cov;
-    const auto cp = open_resumable<MonteCarloState>(args.checkpoint, identity, root);
-    const MonteCarloResult r =
-        crude_monte_carlo(d, g, *evaluator, o, cp.start(), cp.on_batch, progress);
-    p_failure = r.p_failure;
-    put_estimate(j, r.p_failure, r.ci_low, r.ci_high, o.confidence, r.cov);
-    j["samples"] = r.state.samples;
-    j["failures"] = r.state.failures;
-    j["target_cov"] = args.target_cov;
-    j["reached_target_cov"] = r.reached_target_cov;
-    j["model_calls"] = r.model_calls;
-    j["resumed_from"] = cp.resumed_from();
-    j["solver_failure_count"] = r.state.solver_failures.size();
-    j["solver_failures"] = failures_json(model, r.state.solver_failures);
-  } else if (method == "form" || method == "is") {
-    // HL-RF's local design point, then (unless --local-form) the search for a nearer failure
-    // point behind a kink (reliability.hpp); f is the nearest found.
-    const FormResult local = form(d, g, *evaluator);
-    DesignPointSearch search;
-    search.result = local;
-    if (!args.local_form) {
-      DesignPointSearchOptions so;
-      so.seed = args.seed;
-      search = search_design_point(d, g, *evaluator, local, so);
-    }
-    const FormResult& f = search.result;
-    json design = named_values(model, f.design_point), importance = json::object(),
-         alpha = json::object();
-    for (int k = 0; k < d; ++k) {
-      importance[to_string(spec.inputs[k].name)] = f.alpha[k] * f.alpha[k];
-      alpha[to_string(spec.inputs[k].name)] = f.alpha[k];
-    }
-    if (method == "form") {
-      p_failure = f.p_failure;
-      j["p_initiation"] = 1 - f.p_failure;
-      j["p_failure"] = f.p_failure;
-      j["ci_low"] = nullptr;  // FORM is an approximation, not an estimate with an interval
-      j["ci_high"] = nullptr;
-      j["cov"] = nullptr;
-    }
-    j["beta"] = f.beta;
-    j["form_p_failure"] = f.p_failure;
-    j["form_converged"] = f.converged;
-    j["form_iterations"] = f.iterations;
-    j["g_at_median_J"] = f.g_at_origin;
-    j["g_at_design_point_J"] = f.g_at_design_point;
-    j["design_point"] = design;
-    j["design_point_u"] = f.design_point;
-    j["importance"] = importance;
-    j["alpha"] = alpha;
-    std::uint64_t calls = f.model_calls + search.model_calls;
-    json search_warnings = json::array();
-    if (!args.local_form) {
-      j["design_point_search"] = {
-          {"moved", search.moved},
-          {"directions", search.directions},
-          {"scan_radius_u", search.scan_radius},
-          {"failing_directions", search.failing_directions},
-          {"first_failing_radius_u", search.first_failing_radius},
-          {"polish_status", search.polish_status},
-          {"model_calls", search.model_calls},
-          {"solver_failure_count", search.solver_failures.size()},
-          {"solver_failures", failures_json(model, search.solver_failures)}};
-      if (search.moved) {
-        j["form_local"] = {{"beta", local.beta},
-                           {"p_failure", local.p_failure},
-                           {"converged", local.converged},
-                           {"iterations", local.iterations},
-                           {"g_at_design_point_J", local.g_at_design_point},
-                           {"design_point", named_values(model, local.design_point)},
-                           {"design_point_u", local.design_point}};
-        search_warnings.push_back(fmt::format(
-            "HL-RF converged to a local design point (beta = {:.4g}); the search over {} "
-            "directions found a failure point at |u| = {:.4g} (g = {:.4g} J): beta, the design "
-            "point and importance (u*/beta) are that point's, HL-RF's are under form_local",
-            local.beta, search.directions, f.beta, f.g_at_design_point));
-      }
-      if (!search.solver_failures.empty())
-        search_warnings.push_back(fmt::format(
-            "{} solves of the design-point search failed (listed under design_point_search); "
-            "their directions were not searched further",
-            search.solver_failures.size()));
-    }
-    if (method == "form") {
-      // FORM assumes a smooth g whose nearest failure point is u*: probe that (the default
-      // cap's limit state has kinks where a zone's crush starts or stops).
-      const FormCheck check = check_form(d, g, *evaluator, f);
-      calls += check.model_calls;
-      auto ray_name = [&](const FormCheckFinding& x) {
-        return x.axis < 0 ? std::string("the ray to the design point")
-                          : fmt::format("the {}{} axis", x.sign < 0 ? "-" : "+",
-                                        to_string(spec.inputs[x.axis].name));
-      };
-      json findings = json::array(), warnings = search_warnings;
-      for (const FormCheckFinding& x : check.findings) {
-        const char* kind = x.kind == FormCheckFinding::Kind::slope_jump       ? "slope_jump"
-                           : x.kind == FormCheckFinding::Kind::nearer_failure ? "nearer_failure"
-                                                                              : "solver_failure";
-        json item = {
-            {"kind", kind},
-            {"ray", x.axis < 0 ? std::string("design_point") : to_string(spec.inputs[x.axis].name)},
-            {"sign", x.sign},
-            {"radius_u", x.radius},
-            {"g_J", number_or_null(x.g)}};
-        if (x.kind == FormCheckFinding::Kind::slope_jump) {
-          item["second_difference_J"] = x.second_difference;
-          item["fall_ratio"] = number_or_null(x.fall_ratio);
-        }
-        if (!x.message.empty()) item["message"] = x.message;
-        findings.push_back(item);
-        if (x.kind == FormCheckFinding::Kind::slope_jump)
-          warnings.push_back(fmt::format(
-              "the limit state is not smooth: along {} its slope jumps at |u| = {:.3g} (g = "
-              "{:.4g} J): FORM's beta is not reliable here, use mc, is or subset",
-              ray_name(x), x.radius, x.g));
-        else if (x.kind == FormCheckFinding::Kind::nearer_failure)
-          warnings.push_back(fmt::format(
-              "along {} the limit state fails at |u| = {:.3g} < beta = {:.3g} (g = {:.4g} J): "
-              "the design point is not the nearest failure point, FORM's beta is not reliable "
-              "here, use mc, is or subset",
-              ray_name(x), x.radius, f.beta, x.g));
-        else
-          warnings.push_back(fmt::format("the check's solve failed along {} at |u| = {:.3g}: {}",
-                                         ray_name(x), x.radius, x.message));
-      }
-      j["form_check"] = {
-          {"smooth", check.smooth()}, {"model_calls", check.model_calls}, {"findings", findings}};
-      j["warnings"] = warnings;
-    } else {
-      j["warnings"] = search_warnings;
-    }
-    std::vector<SolverFailure> failures;
-    if (method == "is") {
-      ImportanceOptions o;
-      o.seed = args.seed;
-      o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 100000 : 2000;
-      o.target_cov = args.target_cov;
-      const auto cp = open_resumable<ImportanceState>(args.checkpoint, identity, root);
-      const ImportanceResult r = importance_sampling(d, g, *evaluator, f.design_point, o,
-                                                     cp.start(), cp.on_batch, progress);
-      p_failure = r.p_failure;
-      put_estimate(j, r.p_failure, r.ci_low, r.ci_high, 0.95, r.cov);
-      j["samples"] = r.state.samples;
-      j["hits"] = r.state.hits;
-      j["target_cov"] = args.target_cov;
-      j["reached_target_cov"] = r.reached_target_cov;
-      j["resumed_from"] = cp.resumed_from();
-      calls += r.model_calls;
-      failures = r.state.solver_failures;
-    }
-    j["model_calls"] = calls;
-    j["solver_failure_count"] = failures.size();
-    j["solver_failures"] = failures_json(model, failures);
-  } else if (method == "subset") {
-    SubsetOptions o;
-    o.seed = args.seed;
-    o.samples_per_level = args.samples ? args.samples : 1000;
-    if (!o.valid())
-      bad_option("--samples", "samples per level, a multiple of 10 (p0 = 0.1)",
-                 std::to_string(o.samples_per_level));
-    const SubsetResult r = subset_simulation(d, g, *evaluator, o, progress);
-    p_failure = r.p_failure;
-    put_estimate(j, r.p_failure, r.ci_low, r.ci_high, 0.95, r.cov);
-    j["samples_per_level"] = o.samples_per_level;
-    j["reached_failure_domain"] = r.reached_failure_domain;
-    json levels = json::array();
-    for (const SubsetLevel& l : r.levels)
-      levels.push_back({{"threshold_J", l.threshold},
-                        {"conditional_probability", l.conditional_probability},
-                        {"cov", number_or_null(l.cov)},
-                        {"acceptance_rate", l.acceptance_rate}});
-    j["levels"] = levels;
-    j["model_calls"] = r.model_calls;
-    j["solver_failure_count"] = r.solver_failures.size();
-    j["solver_failures"] = failures_json(model, r.solver_failures);
-  } else {  // sobol
-    SobolOptions o;
-    o.seed = args.seed;
-    o.samples = args.samples ? args.samples : 500;
-    if (!o.valid()) bad_option("--samples", "N >= 2", std::to_string(o.samples));
-    const SobolResult r = sobol_indices(d, g, *evaluator, o, progress);
-    json indices = json::object();
-    for (int k = 0; k < d; ++k)
-      indices[to_string(spec.inputs[k].name)] = {{"first", r.first[k]},
-                                                 {"first_se", r.first_se[k]},
-                                                 {"total", r.total[k]},
-                                                 {"total_se", r.total_se[k]}};
-    j["quantity"] = "margin_J";
-    j["margin_mean_J"] = r.mean;
-    j["margin_variance_J2"] = r.variance;
-    j["samples"] = o.samples;
-    j["sobol"] = indices;
-    j["model_calls"] = r.model_calls;
-    j["solver_failure_count"] = 0;
-    j["solver_failures"] = json::array();
-  }
+  const MethodRun run{args, spec, model, g, *evaluator, progress, identity, root, d};
+  const double p_failure = method == "mc"                       ? run_mc(run, j)
+                           : method == "form" || method == "is" ? run_form_or_is(run, j)
+                           : method == "subset"                 ? run_subset(run, j)
+                                                                : run_sobol(run, j);
   j["seed"] = args.seed;
   j["threads"] = args.threads;
   j["ranks"] = evaluator->ranks();
-
-  if (evidence) {
-    EvidenceOptions eo;
-    eo.successes = evidence->successes;
-    eo.trials = evidence->trials;
-    eo.prior_weight = args.prior_weight;
-    const EvidenceResult e = combine_evidence(p_failure, eo);
-    j["evidence"] = {{"successes", e.successes},
-                     {"trials", e.trials},
-                     {"confidence", e.confidence},
-                     {"reliability_lower_bound", e.reliability_lower_bound},
-                     {"prior_weight", args.prior_weight},
-                     {"prior_a", e.prior_a},
-                     {"prior_b", e.prior_b},
-                     {"posterior_a", e.posterior_a},
-                     {"posterior_b", e.posterior_b},
-                     {"posterior_mean", e.posterior_mean},
-                     {"posterior_lower_bound", e.posterior_lower_bound},
-                     {"record_probability", e.record_probability},
-                     {"contradicts_model", e.contradicts_model}};
-  }
+  if (evidence) j["evidence"] = evidence_json(*evidence, p_failure, args.prior_weight);
   require_finite(j, "");
   if (!root) return;
   if (args.format == "json") {
     out << j.dump(2) << "\n";
-  } else {
-    print_text(j, out);
-    if (evidence) {
-      const json& e = j["evidence"];
-      out << fmt::format(
-          "The record {}/{} {} the model (probability {:.3g} of a record at least this good "
-          "under P_f = {:.4g}).\n",
-          evidence->successes, evidence->trials,
-          e["contradicts_model"].get<bool>() ? "contradicts" : "is consistent with",
-          e["record_probability"].get<double>(), p_failure);
-    }
+    return;
   }
+  print_text(j, out);
+  if (evidence) {
+    const json& e = j["evidence"];
+    out << fmt::format(
+        "The record {}/{} {} the model (probability {:.3g} of a record at least this good "
+        "under P_f = {:.4g}).\n",
+        evidence->successes, evidence->trials,
+        e["contradicts_model"].get<bool>() ? "contradicts" : "is consistent with",
+        e["record_probability"].get<double>(), p_failure);
+  }
+}
+
+void add_reliability(CLI::App& app, const Invocation& invocation) {
+  const auto args = std::make_shared<ReliabilityArgs>();
+  ReliabilityArgs& a = *args;
+  CLI::App* sub = app.add_subcommand(
+      "reliability",
+      "P(initiation) of the cap under the random inputs of an uncertainty spec: crude Monte "
+      "Carlo, FORM, importance sampling, subset simulation or Sobol indices; with field "
+      "evidence. Same numbers for any --threads (and MPI ranks).");
+  sub->add_option("--spec", a.spec_file,
+                  "Uncertainty spec TOML (default: <data>/uncertainty/trainer_default.toml)")
+      ->type_name("FILE");
+  sub->add_option("--method", a.method, "mc | form | is | subset | sobol")->capture_default_str();
+  sub->add_option("--samples", a.samples,
+                  "mc/is: sample limit (10000/2000); subset: per level (1000); sobol: N "
+                  "(500, N (d + 2) calls)")
+      ->type_name("N");
+  sub->add_option("--target-cov", a.target_cov,
+                  "mc/is: stop when the CoV of P_f is at most X (checked per batch)")
+      ->type_name("X");
+  sub->add_option("--threads", a.threads, "Worker threads")->capture_default_str();
+  sub->add_option("--seed", a.seed, "Philox key")->capture_default_str();
+  sub->add_option("--evidence", a.evidence, "Field record SUCCESSES/TRIALS, e.g. 100/100")
+      ->type_name("S/N");
+  sub->add_option("--prior-weight", a.prior_weight,
+                  "Pseudo-trials n0 of the model in the evidence prior")
+      ->capture_default_str();
+  sub->add_flag("--local-form", a.local_form,
+                "form, is: keep HL-RF's (local) design point; no search for a nearer failure "
+                "point");
+  sub->add_option("--checkpoint", a.checkpoint,
+                  "mc/is: save the tallies here after each batch; resume from it")
+      ->type_name("FILE");
+  add_format_option(*sub, a.format, {"text", "json"});
+  sub->callback([args, &invocation] { run_reliability(*args, invocation.out); });
 }
 
 }  // namespace soilpen::cli

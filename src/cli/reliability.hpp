@@ -6,6 +6,12 @@
 #include <iosfwd>
 #include <string>
 
+#include "options.hpp"
+
+namespace CLI {
+class App;
+}
+
 namespace soilpen::cli {
 
 struct ReliabilityArgs {
@@ -25,5 +31,8 @@ struct ReliabilityArgs {
 /// Runs the method; under mpirun (a build with SOILPEN_WITH_MPI) the samples are split
 /// over the ranks and only rank 0 writes.
 void run_reliability(const ReliabilityArgs& args, std::ostream& out);
+
+/// Registers `reliability` on `app`; its callback runs it on `invocation.out`.
+void add_reliability(CLI::App& app, const Invocation& invocation);
 
 }  // namespace soilpen::cli

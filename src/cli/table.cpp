@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
@@ -263,6 +265,48 @@ void run_table(const TableArgs& args, std::ostream& out) {
     for (const std::string& name : soils_without_s)
       out << fmt::format("Young: no S-number for soil '{}' (give --young-s)\n", name);
   }
+}
+
+void add_table(CLI::App& app, const Invocation& invocation) {
+  struct Command {
+    TableArgs args;
+    bool no_cap = false;
+  };
+  const auto command = std::make_shared<Command>();
+  TableArgs& a = command->args;
+  CLI::App* sub = app.add_subcommand(
+      "table",
+      "The charge x firing-angle (x soil) table: exterior ballistics to the ground, then the "
+      "penetration with the cap at the impact speed and angle.");
+  sub->add_option("--charges", a.charges_file, "Charges TOML (default: <data>/charges.toml)")
+      ->type_name("FILE");
+  sub->add_option("--angles", a.angles_deg, "Firing angles in degrees, in (0, 90), comma-separated")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->type_name("DEG[,DEG...]");
+  sub->add_option("--soil", a.soil_files,
+                  "Soil TOML(s); several give one block of rows each (default: "
+                  "<data>/soils/dry_loose_sand.toml)")
+      ->type_name("FILE ...");
+  add_imitator_option(*sub, a.imitator_file);
+  sub->add_option("--target-height-m", a.target_height_m,
+                  "Height of the ground at the target relative to the muzzle, m")
+      ->capture_default_str()
+      ->type_name("H");
+  sub->add_option("--spec", a.spec_file,
+                  "Uncertainty spec: adds P(initiation) per row (crude Monte Carlo)")
+      ->type_name("FILE");
+  sub->add_option("--spec-samples", a.spec_samples, "Samples per row for --spec")
+      ->capture_default_str();
+  sub->add_option("--seed", a.seed, "Philox key for --spec")->capture_default_str();
+  sub->add_option("--threads", a.threads, "Threads for --spec")->capture_default_str();
+  sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone, no cap columns");
+  add_format_option(*sub, a.format, {"text", "csv", "json", "md"});
+  add_young_options(sub, a.young);
+  sub->callback([command, &invocation] {
+    command->args.use_cap = !command->no_cap;
+    run_table(command->args, invocation.out);
+  });
 }
 
 }  // namespace soilpen::cli

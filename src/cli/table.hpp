@@ -6,7 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "options.hpp"
 #include "young.hpp"
+
+namespace CLI {
+class App;
+}
 
 namespace soilpen::cli {
 
@@ -28,5 +33,8 @@ struct TableArgs {
 };
 
 void run_table(const TableArgs& args, std::ostream& out);
+
+/// Registers `table` on `app`; its callback runs it on `invocation.out`.
+void add_table(CLI::App& app, const Invocation& invocation);
 
 }  // namespace soilpen::cli

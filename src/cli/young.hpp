@@ -1,5 +1,6 @@
-// `--compare young` for simulate and table: Young's empirical depth (include/soilpen/penetration/young.hpp)
-// beside soilpen's, with the S-number and nose coefficient used and the validity flag.
+// `--compare young` for simulate and table: Young's empirical depth
+// (include/soilpen/penetration/young.hpp) beside soilpen's, with the S-number and nose coefficient
+// used and the validity flag.
 #pragma once
 
 #include <limits>

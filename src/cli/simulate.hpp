@@ -1,5 +1,5 @@
-// The soilpen subcommands behind the command line: each takes its parsed arguments, validates
-// them, calls the library and prints. Bad input throws soilpen::InputError or
+// `soilpen simulate`: the penetration at given impact velocities and angle (the 1-D baseline,
+// or the planar model of planar.hpp). Bad input throws soilpen::InputError or
 // std::invalid_argument (exit 2), numerical failure soilpen::NumericalError (exit 1); main.cpp
 // maps them.
 #pragma once
@@ -9,14 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "common.hpp"
+#include "options.hpp"
 #include "young.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace soilpen::cli {
-
-enum class Format { text, json };
-
-/// Parses "text" or "json"; throws std::invalid_argument naming `option` otherwise.
-Format parse_format(const std::string& value, const std::string& option);
 
 struct SimulateArgs {
   std::vector<double> velocities_mps;
@@ -37,15 +38,10 @@ struct SimulateArgs {
   std::string export_ode_file;
 };
 
-struct LawArgs {
-  std::string soil_file;  ///< empty: default soil
-  Format format = Format::text;
-};
-
 /// `soilpen simulate`: derives the law once, solves per velocity, prints to `out`.
 void run_simulate(const SimulateArgs& args, std::ostream& out);
 
-/// `soilpen law`: the resistance law of a soil and how it was derived, printed to `out`.
-void run_law(const LawArgs& args, std::ostream& out);
+/// Registers `simulate` on `app`; its callback runs it on `invocation.out`.
+void add_simulate(CLI::App& app, const Invocation& invocation);
 
 }  // namespace soilpen::cli

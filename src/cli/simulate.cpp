@@ -1,12 +1,14 @@
-// The soilpen subcommands: validation of the arguments, calls into the library, and output as
-// an aligned text block or JSON (stable keys, SI units in the key names).
-#include "commands.hpp"
+// `soilpen simulate`: its options, validation of the arguments, calls into the library, and
+// output as an aligned text block or JSON (stable keys, SI units in the key names).
+#include "simulate.hpp"
 
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
@@ -41,43 +43,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 namespace {
-
-// ---------------------------------------------------------------------------------------
-// Helpers
-// ---------------------------------------------------------------------------------------
-
-/// Rows of "label  value unit", labels padded to a common width.
-class TextBlock {
- public:
-  void row(std::string label, std::string value) {
-    rows_.emplace_back(std::move(label), std::move(value));
-  }
-  void print(std::ostream& out, const std::string& indent = "") const {
-    std::size_t width = 0;
-    for (const auto& [label, value] : rows_) width = std::max(width, label.size());
-    for (const auto& [label, value] : rows_) {
-      out << indent << fmt::format("{:<{}}  {}\n", label, width, value);
-    }
-  }
-
- private:
-  std::vector<std::pair<std::string, std::string>> rows_;
-};
-
-std::string num(double x, const char* unit = "") {
-  std::string s = fmt::format("{:.6g}", x);
-  if (*unit != '\0') s += fmt::format(" {}", unit);
-  return s;
-}
-
-json law_json(const SoilLaw& soil_law) {
-  const ResistanceLaw& law = soil_law.law;
-  return json{{"static_Pa", law.static_Pa},
-              {"inertial_B", law.inertial_B},
-              {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
-              {"density_kg_m3", law.density_kg_m3},
-              {"source", soil_law.from_override ? "override" : "derived"}};
-}
 
 std::string law_summary(const SoilLaw& soil_law) {
   const ResistanceLaw& law = soil_law.law;
@@ -305,104 +270,7 @@ std::string history_csv(const TrajectoryResult& r, const SimulateArgs& args,
   return csv;
 }
 
-// ---------------------------------------------------------------------------------------
-// law
-// ---------------------------------------------------------------------------------------
-
-json law_report_json(const SoilLaw& soil_law, const std::string& soil) {
-  json j{{"soil", soil}, {"law", law_json(soil_law)}};
-  if (soil_law.from_override) return j;
-  if (soil_law.fit) {
-    const ResistanceFit& f = *soil_law.fit;
-    j["resistance_fit"] = json{{"rms_relative_error", f.rms_relative_error},
-                               {"max_relative_error", f.max_relative_error},
-                               {"points", f.points},
-                               {"with_linear_term", f.with_linear_term}};
-  }
-  if (soil_law.hydrostat) j["hydrostat"] = hydrostat_fit_json(*soil_law.hydrostat);
-  if (soil_law.cavity) {
-    const CavityExpansionTable& c = *soil_law.cavity;
-    json table = json::array();
-    for (const CavityPoint& p : c.points) {
-      table.push_back(json{{"velocity_mps", p.velocity_mps},
-                           {"radial_stress_Pa", p.radial_stress_Pa},
-                           {"law_stress_Pa", soil_law.law.normal_stress(p.velocity_mps)},
-                           {"front_speed_mps", p.front_speed_mps},
-                           {"wall_strain", p.wall_strain},
-                           {"regime", p.regime}});
-    }
-    j["cavity_expansion"] =
-        json{{"elastic_wave_speed_mps", c.elastic_wave_speed_mps}, {"table", std::move(table)}};
-  }
-  return j;
-}
-
-void print_law_text(std::ostream& out, const SoilLaw& soil_law, const Soil& soil,
-                    const std::string& soil_file) {
-  const ResistanceLaw& law = soil_law.law;
-  out << fmt::format("soil: {} ({})\n", soil.name, soil_file);
-  out << "resistance law  sigma_n = R + B rho vn^2 + C vn"
-      << (soil_law.from_override ? "  [override from the soil file]\n"
-                                 : "  [derived by cavity expansion]\n");
-  TextBlock l;
-  l.row("R (static)", num(law.static_Pa, "Pa"));
-  l.row("B (inertial)", num(law.inertial_B));
-  l.row("C (linear)", num(law.linear_Pa_s_per_m, "Pa s/m"));
-  l.row("rho", num(law.density_kg_m3, "kg/m^3"));
-  l.print(out, "  ");
-  if (soil_law.from_override) return;
-
-  if (soil_law.fit) {
-    const ResistanceFit& f = *soil_law.fit;
-    out << "resistance fit\n";
-    TextBlock b;
-    b.row("rms relative error", num(f.rms_relative_error));
-    b.row("max relative error", num(f.max_relative_error));
-    b.row("points", fmt::format("{}", f.points));
-    b.row("linear term fitted", f.with_linear_term ? "yes" : "no");
-    b.print(out, "  ");
-  }
-  if (soil_law.hydrostat) {
-    const HydrostatFit& h = *soil_law.hydrostat;
-    out << "hydrostat fit  p = K0 e / (1 - e/e_lock)^m\n";
-    TextBlock b;
-    b.row("K0 (initial modulus)", num(h.law.initial_modulus_Pa * 1e-6, "MPa"));
-    b.row("e_lock (locking strain)", num(h.law.locking_strain));
-    b.row("m (exponent)", num(h.law.exponent));
-    b.row("rms residual", num(h.rms_residual_Pa, "Pa"));
-    b.row("max residual", num(h.max_abs_residual_Pa, "Pa"));
-    b.row("modulus at last point",
-          fmt::format("{} (strain {:.6g})", num(h.modulus_at_max_data_Pa * 1e-6, "MPa"),
-                      h.max_data_strain));
-    b.row("NLopt result", fmt::format("{} ({} evaluations)", h.nlopt_result, h.evaluations));
-    b.print(out, "  ");
-  }
-  if (soil_law.cavity) {
-    const CavityExpansionTable& c = *soil_law.cavity;
-    out << fmt::format("cavity expansion sigma_r(V)  (elastic wave speed {})\n",
-                       num(c.elastic_wave_speed_mps, "m/s"));
-    out << fmt::format("  {:>8}  {:>12}  {:>12}  {:>9}  {:>10}  {}\n", "V m/s", "sigma_r MPa",
-                       "law MPa", "rel. err", "front m/s", "regime");
-    for (const CavityPoint& p : c.points) {
-      const double fitted = law.normal_stress(p.velocity_mps);
-      const std::string rel =
-          p.radial_stress_Pa != 0
-              ? fmt::format("{:>9.2e}", (fitted - p.radial_stress_Pa) / p.radial_stress_Pa)
-              : fmt::format("{:>9}", "-");
-      out << fmt::format("  {:>8.3f}  {:>12.6g}  {:>12.6g}  {}  {:>10.4g}  {}\n", p.velocity_mps,
-                         p.radial_stress_Pa * 1e-6, fitted * 1e-6, rel, p.front_speed_mps,
-                         p.regime);
-    }
-  }
-}
-
 }  // namespace
-
-Format parse_format(const std::string& value, const std::string& option) {
-  if (value == "text") return Format::text;
-  if (value == "json") return Format::json;
-  bad_option(option, "text or json", "'" + value + "'");
-}
 
 void run_simulate(const SimulateArgs& args, std::ostream& out) {
   run_simulate(args, out, "");
@@ -540,17 +408,72 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
   }
 }
 
-void run_law(const LawArgs& args, std::ostream& out) {
-  const std::string soil_file = soil_file_or_default(args.soil_file);
-  const Soil soil = read_soil(soil_file);
-  const SoilLaw soil_law = derive_soil_law_cached(soil);
-  const json report = law_report_json(soil_law, soil_file);
-  require_finite(report, "");
-  if (args.format == Format::json) {
-    out << report.dump(2) << "\n";
-    return;
-  }
-  print_law_text(out, soil_law, soil, soil_file);
+void add_simulate(CLI::App& app, const Invocation& invocation) {
+  struct Command {
+    SimulateArgs args;
+    std::string format = "text";
+    std::string plot;
+    bool no_cap = false;
+  };
+  const auto command = std::make_shared<Command>();
+  SimulateArgs& a = command->args;
+  CLI::App* sub = app.add_subcommand(
+      "simulate",
+      "Penetration of the imitator into soil at given impact velocities and angle (1-D "
+      "baseline, or the planar 3-DOF model with --model planar): depth, path, time, forces, "
+      "energy balance.");
+  sub->add_option("--velocity", a.velocities_mps,
+                  "Impact velocity in m/s (> 0); a comma-separated list solves each")
+      ->required()
+      ->delimiter(',')
+      ->type_name("V[,V...]");
+  sub->add_option("--angle", a.angle_deg, "Impact angle to the horizontal in degrees, in (0, 90]")
+      ->required()
+      ->type_name("DEG");
+  add_soil_option(*sub, a.soil_file);
+  add_imitator_option(*sub, a.imitator_file);
+  sub->add_option("--stop-velocity", a.stop_velocity_mps,
+                  "Stop when the body slows to this speed in m/s (>= 0; 0 only for a soil with "
+                  "static strength)")
+      ->capture_default_str()
+      ->type_name("V");
+  sub->add_option("--t-max", a.t_max_s, "Bound on the physical time in s (> 0)")
+      ->capture_default_str()
+      ->type_name("S");
+  sub->add_option("--history", a.history_file,
+                  "Write the time history (t, path, depth, v, a, force raw and CFC-filtered, "
+                  "cap force, crush and energy) to this CSV; single velocity only")
+      ->type_name("FILE.csv");
+  sub->add_option("--plot", command->plot,
+                  "Draw with gnuplot, one curve per velocity: contact force on the cap (raw and "
+                  "CFC-filtered) and cap energy vs depth, velocity and depth vs time; the "
+                  "extension picks SVG or PNG")
+      ->type_name("FILE.svg|png");
+  sub->add_flag("--no-cap", command->no_cap,
+                "Ignore the imitator's detonator cap ([cap] table): the rigid nose alone, "
+                "no cap outputs");
+  sub->add_option("--fit", a.fit_file,
+                  "Use the resistance law (and friction) of a `soilpen fit penetration|force` "
+                  "record instead of the soil's")
+      ->type_name("FILE.json");
+  add_format_option(*sub, command->format, {"text", "json"});
+  sub->add_option("--model", a.model,
+                  "1d: the straight-path baseline; planar: 3-DOF (x, z, pitch) with the free "
+                  "surface, lift, pitching, broaching (the cap is not modelled there; no --plot)")
+      ->check(CLI::IsMember({"1d", "planar"}))
+      ->capture_default_str();
+  add_young_options(sub, a.young);
+  sub->add_option("--export-ode", a.export_ode_file,
+                  "Write the rigid 1-D problem (mass, law, nose load moments, stop rule) and "
+                  "soilpen's answer as JSON for an independent solver; one velocity, --no-cap")
+      ->type_name("FILE.json");
+  sub->callback([command, &invocation] {
+    SimulateArgs& args = command->args;
+    args.format = parse_format(command->format, "--format");
+    args.use_cap = !command->no_cap;
+    args.command_line = invocation.command_line;
+    run_simulate(args, invocation.out, command->plot);
+  });
 }
 
 }  // namespace soilpen::cli
