@@ -14,15 +14,35 @@
 #include <random>
 #include <stdexcept>
 
+#include "numerics/option_check.hpp"
 #include "soilpen/errors.hpp"
 
 namespace soilpen {
 
+void LeastSquaresOptions::validate() const {
+  optimizer.validate();
+  constexpr std::string_view type = "LeastSquaresOptions";
+  detail::require_option(jacobian_relative_step > 0 && jacobian_relative_step < 0.1, type,
+                         "jacobian_relative_step", jacobian_relative_step, "in (0, 0.1)");
+  detail::require_option(confidence > 0 && confidence < 1, type, "confidence", confidence,
+                         "in (0, 1)");
+  detail::require_option(bootstrap_samples >= 0, type, "bootstrap_samples", bootstrap_samples,
+                         ">= 0");
+  detail::require_option(bootstrap_samples == 0 || bootstrap_local_evaluations > 0, type,
+                         "bootstrap_local_evaluations", bootstrap_local_evaluations,
+                         "> 0 when bootstrap_samples > 0");
+  detail::require_option(correlation_limit > 0 && correlation_limit <= 1, type, "correlation_limit",
+                         correlation_limit, "in (0, 1]");
+  detail::require_option(condition_limit > 1, type, "condition_limit", condition_limit, "> 1");
+}
+
 bool LeastSquaresOptions::valid() const {
-  return optimizer.valid() && jacobian_relative_step > 0 && jacobian_relative_step < 0.1 &&
-         confidence > 0 && confidence < 1 && bootstrap_samples >= 0 &&
-         (bootstrap_samples == 0 || bootstrap_local_evaluations > 0) && correlation_limit > 0 &&
-         correlation_limit <= 1 && condition_limit > 1;
+  try {
+    validate();
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
 }
 
 namespace {
@@ -60,10 +80,10 @@ double weighted_sum_of_squares(const LeastSquaresProblem& problem,
   return weighted_chi2(checked_predictions(problem, constants), problem, nullptr);
 }
 
-LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
-                                     const LeastSquaresOptions& options) {
-  check_constants(problem.constants);
-  if (!options.valid()) throw std::invalid_argument("LeastSquaresOptions: invalid");
+namespace {
+
+// The problem's shape and data; throws std::invalid_argument for a malformed one.
+void check_problem(const LeastSquaresProblem& problem) {
   const std::size_t n = problem.observed.size();
   const std::size_t p = problem.constants.size();
   if (!problem.predict) throw std::invalid_argument("least squares: no model");
@@ -84,24 +104,21 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
           fmt::format("least squares: observation {} needs a finite value and sigma > 0", i));
     }
   }
+}
 
-  const Objective chi2 = [&](const std::vector<double>& theta) {
-    return weighted_sum_of_squares(problem, theta);
-  };
-  LeastSquaresReport out;
-  out.optimization = minimize(problem.constants, chi2, options.optimizer);
-  const std::vector<double>& theta = out.optimization.values;
-  out.n = static_cast<int>(n);
-  out.p = static_cast<int>(p);
-  out.predicted = checked_predictions(problem, theta);
-  out.chi2 = weighted_chi2(out.predicted, problem, nullptr);
-  double sum2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    out.residuals.push_back(out.predicted[i] - problem.observed[i]);
-    sum2 += out.residuals.back() * out.residuals.back();
-  }
-  out.rmse = std::sqrt(sum2 / static_cast<double>(n));
+// The Jacobian of the weighted residuals at the optimum and the SVD of its columns scaled by
+// each constant's scale.
+struct WeightedJacobian {
+  Eigen::MatrixXd jacobian;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+};
 
+// Sets the condition number and the leverages of `out`.
+WeightedJacobian weighted_jacobian(const LeastSquaresProblem& problem,
+                                   const LeastSquaresOptions& options,
+                                   const std::vector<double>& theta, LeastSquaresReport& out) {
+  const std::size_t n = problem.observed.size();
+  const std::size_t p = problem.constants.size();
   // Jacobian of the weighted residuals by central differences (one-sided at a bound).
   Eigen::MatrixXd jacobian(n, p);
   Eigen::VectorXd column_scale(p);
@@ -121,13 +138,14 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
     column_scale(j) = c.logarithmic ? std::abs(theta[j]) : c.scale;
   }
   const Eigen::MatrixXd scaled_jacobian = jacobian * column_scale.asDiagonal();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled_jacobian,
-                                              Eigen::ComputeThinU | Eigen::ComputeThinV);
+  WeightedJacobian result{
+      jacobian, Eigen::JacobiSVD<Eigen::MatrixXd>(scaled_jacobian,
+                                                  Eigen::ComputeThinU | Eigen::ComputeThinV)};
+  const Eigen::JacobiSVD<Eigen::MatrixXd>& svd = result.svd;
   const Eigen::VectorXd& singular = svd.singularValues();
   const double smax = singular(0);
   const double smin = singular(static_cast<Eigen::Index>(p) - 1);
   out.jacobian_condition = smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
-  const bool singular_jacobian = !(out.jacobian_condition < options.condition_limit);
   // Leverages from the left singular vectors of the directions the data fix.
   out.leverage.assign(n, 0.0);
   for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(p); ++k) {
@@ -137,7 +155,19 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
       out.leverage[i] += u * u;
     }
   }
+  return result;
+}
 
+// Covariance s^2 (J^T J)^-1 and correlations, or the warning of a singular Jacobian; the
+// identifiability warnings. Returns the t quantile of the intervals.
+double covariance_and_identifiability(const LeastSquaresProblem& problem,
+                                      const LeastSquaresOptions& options,
+                                      const WeightedJacobian& weighted, LeastSquaresReport& out) {
+  const std::size_t n = problem.observed.size();
+  const std::size_t p = problem.constants.size();
+  const Eigen::MatrixXd& jacobian = weighted.jacobian;
+  const auto& svd = weighted.svd;
+  const bool singular_jacobian = !(out.jacobian_condition < options.condition_limit);
   const double dof = static_cast<double>(n - p);
   const double s2 = out.chi2 / dof;
   const double t = gsl_cdf_tdist_Pinv(0.5 * (1 + options.confidence), dof);
@@ -186,7 +216,13 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
       }
     }
   }
+  return t;
+}
 
+// The fitted constants with their Wald intervals and bound warnings.
+void fitted_constants(const LeastSquaresProblem& problem, const std::vector<double>& theta,
+                      double t, LeastSquaresReport& out) {
+  const std::size_t p = problem.constants.size();
   for (std::size_t j = 0; j < p; ++j) {
     const FreeConstant& c = problem.constants[j];
     FittedConstant f;
@@ -206,41 +242,76 @@ LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
     }
     out.constants.push_back(f);
   }
+}
 
-  // Case-resampling bootstrap: the observations drawn with replacement (as counts), each
-  // refit warm-started at the optimum with the local method alone.
-  if (options.bootstrap_samples > 0) {
-    out.bootstrap_samples = options.bootstrap_samples;
-    out.bootstrap_seed = options.bootstrap_seed;
-    // mt19937_64's output sequence is fixed by the C++ standard (unlike std:: distributions),
-    // so the draws below are the same with every standard library.
-    std::mt19937_64 engine(options.bootstrap_seed);
-    std::vector<std::vector<double>> draws(p);
-    OptimizerOptions refit = options.optimizer;
-    refit.global = GlobalMethod::none;
-    refit.local_evaluations = options.bootstrap_local_evaluations;
-    std::vector<FreeConstant> warm = problem.constants;
-    for (std::size_t j = 0; j < p; ++j) warm[j].initial = theta[j];
-    std::vector<double> counts(n);
-    for (int b = 0; b < options.bootstrap_samples; ++b) {
-      std::fill(counts.begin(), counts.end(), 0.0);
-      for (std::size_t i = 0; i < n; ++i) counts[engine() % n] += 1;
-      const Objective resampled = [&](const std::vector<double>& values) {
-        return weighted_chi2(checked_predictions(problem, values), problem, &counts);
-      };
-      const OptimizationReport r = minimize(warm, resampled, refit);
-      for (std::size_t j = 0; j < p; ++j) draws[j].push_back(r.values[j]);
-    }
-    const double tail = 0.5 * (1 - options.confidence);
-    for (std::size_t j = 0; j < p; ++j) {
-      std::vector<double>& d = draws[j];
-      std::sort(d.begin(), d.end());
-      FittedConstant& f = out.constants[j];
-      f.bootstrap_sd = d.size() > 1 ? gsl_stats_sd(d.data(), 1, d.size()) : 0.0;
-      f.bootstrap_low = gsl_stats_quantile_from_sorted_data(d.data(), 1, d.size(), tail);
-      f.bootstrap_high = gsl_stats_quantile_from_sorted_data(d.data(), 1, d.size(), 1 - tail);
-    }
+// Case-resampling bootstrap: the observations drawn with replacement (as counts), each
+// refit warm-started at the optimum with the local method alone.
+void bootstrap(const LeastSquaresProblem& problem, const LeastSquaresOptions& options,
+               const std::vector<double>& theta, LeastSquaresReport& out) {
+  const std::size_t n = problem.observed.size();
+  const std::size_t p = problem.constants.size();
+  out.bootstrap_samples = options.bootstrap_samples;
+  out.bootstrap_seed = options.bootstrap_seed;
+  // mt19937_64's output sequence is fixed by the C++ standard (unlike std:: distributions),
+  // so the draws below are the same with every standard library.
+  std::mt19937_64 engine(options.bootstrap_seed);
+  std::vector<std::vector<double>> draws(p);
+  OptimizerOptions refit = options.optimizer;
+  refit.global = GlobalMethod::none;
+  refit.local_evaluations = options.bootstrap_local_evaluations;
+  std::vector<FreeConstant> warm = problem.constants;
+  for (std::size_t j = 0; j < p; ++j) warm[j].initial = theta[j];
+  std::vector<double> counts(n);
+  for (int b = 0; b < options.bootstrap_samples; ++b) {
+    std::fill(counts.begin(), counts.end(), 0.0);
+    for (std::size_t i = 0; i < n; ++i) counts[engine() % n] += 1;
+    const Objective resampled = [&](const std::vector<double>& values) {
+      return weighted_chi2(checked_predictions(problem, values), problem, &counts);
+    };
+    const OptimizationReport r = minimize(warm, resampled, refit);
+    for (std::size_t j = 0; j < p; ++j) draws[j].push_back(r.values[j]);
   }
+  const double tail = 0.5 * (1 - options.confidence);
+  for (std::size_t j = 0; j < p; ++j) {
+    std::vector<double>& d = draws[j];
+    std::sort(d.begin(), d.end());
+    FittedConstant& f = out.constants[j];
+    f.bootstrap_sd = d.size() > 1 ? gsl_stats_sd(d.data(), 1, d.size()) : 0.0;
+    f.bootstrap_low = gsl_stats_quantile_from_sorted_data(d.data(), 1, d.size(), tail);
+    f.bootstrap_high = gsl_stats_quantile_from_sorted_data(d.data(), 1, d.size(), 1 - tail);
+  }
+}
+
+}  // namespace
+
+LeastSquaresReport fit_least_squares(const LeastSquaresProblem& problem,
+                                     const LeastSquaresOptions& options) {
+  check_constants(problem.constants);
+  options.validate();
+  check_problem(problem);
+  const std::size_t n = problem.observed.size();
+  const std::size_t p = problem.constants.size();
+  const Objective chi2 = [&](const std::vector<double>& theta) {
+    return weighted_sum_of_squares(problem, theta);
+  };
+  LeastSquaresReport out;
+  out.optimization = minimize(problem.constants, chi2, options.optimizer);
+  const std::vector<double>& theta = out.optimization.values;
+  out.n = static_cast<int>(n);
+  out.p = static_cast<int>(p);
+  out.predicted = checked_predictions(problem, theta);
+  out.chi2 = weighted_chi2(out.predicted, problem, nullptr);
+  double sum2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.residuals.push_back(out.predicted[i] - problem.observed[i]);
+    sum2 += out.residuals.back() * out.residuals.back();
+  }
+  out.rmse = std::sqrt(sum2 / static_cast<double>(n));
+
+  const WeightedJacobian weighted = weighted_jacobian(problem, options, theta, out);
+  const double t = covariance_and_identifiability(problem, options, weighted, out);
+  fitted_constants(problem, theta, t, out);
+  if (options.bootstrap_samples > 0) bootstrap(problem, options, theta, out);
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "numerics/option_check.hpp"
 #include "soilpen/errors.hpp"
 
 namespace soilpen {
@@ -79,11 +80,31 @@ LocalMethod parse_local_method(std::string_view text) {
       "local method: expected one of bobyqa, cobyla, neldermead, sbplx, got '{}'", text));
 }
 
+void OptimizerOptions::validate() const {
+  constexpr std::string_view type = "OptimizerOptions";
+  detail::require_option(global_evaluations >= 0, type, "global_evaluations", global_evaluations,
+                         ">= 0");
+  detail::require_option(global == GlobalMethod::none || global_evaluations > 0, type,
+                         "global_evaluations", global_evaluations,
+                         "> 0 with a global method (or global = none)");
+  detail::require_option(local_evaluations >= 0, type, "local_evaluations", local_evaluations,
+                         ">= 0");
+  detail::require_option(global != GlobalMethod::none || local_evaluations > 0, type,
+                         "local_evaluations", local_evaluations,
+                         "> 0 without a global method (global = none)");
+  detail::require_option(local_xtol_rel >= 0, type, "local_xtol_rel", local_xtol_rel, ">= 0");
+  detail::require_option(local_ftol_abs >= 0, type, "local_ftol_abs", local_ftol_abs, ">= 0");
+  detail::require_option(!std::isnan(stop_value), type, "stop_value", stop_value,
+                         "a number (-inf: never stop early)");
+}
+
 bool OptimizerOptions::valid() const {
-  return global_evaluations >= 0 && local_evaluations >= 0 &&
-         (global != GlobalMethod::none || local_evaluations > 0) &&
-         (global == GlobalMethod::none || global_evaluations > 0) && local_xtol_rel >= 0 &&
-         local_ftol_abs >= 0 && !std::isnan(stop_value);
+  try {
+    validate();
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
 }
 
 namespace {
@@ -234,7 +255,7 @@ void check_constants(const std::vector<FreeConstant>& constants) {
 OptimizationReport minimize(const std::vector<FreeConstant>& constants, const Objective& objective,
                             const OptimizerOptions& options) {
   check_constants(constants);
-  if (!options.valid()) throw std::invalid_argument("OptimizerOptions: invalid");
+  options.validate();
   const auto p = static_cast<unsigned>(constants.size());
   std::vector<double> lower(p), upper(p), x(p);
   for (unsigned j = 0; j < p; ++j) {

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "numerics/option_check.hpp"
+
 namespace soilpen {
 
 namespace {
@@ -84,11 +86,25 @@ CfcCoefficients cfc_coefficients(double cfc, double dt_s) {
   return c;
 }
 
+void CfcFilterOptions::validate() const {
+  constexpr std::string_view type = "CfcFilterOptions";
+  detail::require_option(std::isfinite(cfc) && cfc > 0, type, "cfc", cfc, "a finite class > 0 Hz");
+  detail::require_option(std::isfinite(pad_s) && pad_s >= 0, type, "pad_s", pad_s,
+                         "finite and >= 0 s");
+}
+
+bool CfcFilterOptions::valid() const {
+  try {
+    validate();
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
 std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
                                const CfcFilterOptions& options) {
-  if (!options.valid() || !std::isfinite(options.cfc) || !std::isfinite(options.pad_s)) {
-    throw std::invalid_argument("CFC filter options: need finite cfc > 0 and pad_s >= 0");
-  }
+  options.validate();
   const CfcCoefficients coefficients = cfc_coefficients(options.cfc, dt_s);
   require_all_finite(signal, "signal");
   if (signal.empty()) return {};

@@ -37,7 +37,9 @@ struct LeastSquaresOptions {
   int bootstrap_local_evaluations = 200;  ///< maxeval of each warm-started refit
   double correlation_limit = 0.99;        ///< |corr| above this: not identifiable
   double condition_limit = 1e8;           ///< cond(J scaled) above this: singular
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first field out of its range (and the range).
+  void validate() const;
+  bool valid() const;  ///< validate() as a bool
 };
 
 struct FittedConstant {

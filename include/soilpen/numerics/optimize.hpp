@@ -49,7 +49,9 @@ struct OptimizerOptions {
   /// Stop as soon as the objective reaches this value (-inf: never).
   double stop_value = -1e300;
   std::uint32_t seed = 20261216;  ///< nlopt::srand before the global stage
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first field out of its range (and the range).
+  void validate() const;
+  bool valid() const;  ///< validate() as a bool
 };
 
 /// Objective of the constants in physical units. May throw NumericalError.

@@ -27,7 +27,10 @@ CfcCoefficients cfc_coefficients(double cfc, double dt_s);
 struct CfcFilterOptions {
   double cfc = 300;      ///< channel frequency class
   double pad_s = 0.010;  ///< padding at each end (J211 suggests >= 10 ms)
-  bool valid() const { return cfc > 0 && pad_s >= 0; }
+  /// Throws std::invalid_argument naming the field and its range unless cfc is finite and
+  /// > 0 and pad_s finite and >= 0.
+  void validate() const;
+  bool valid() const;  ///< validate() as a bool
 };
 
 /// Filters a uniformly sampled signal (period dt_s). The ends are padded with the first and

@@ -93,7 +93,9 @@ struct PlanarOptions {
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
   bool record_history = false;
   PlanarIntegrator integrator = PlanarIntegrator::automatic;
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first field out of its range (and the range).
+  void validate() const;
+  bool valid() const;  ///< validate() as a bool
 };
 
 enum class PlanarStop {

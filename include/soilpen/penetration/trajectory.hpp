@@ -73,7 +73,9 @@ struct TrajectoryOptions {
   /// from the step ends only; peak_force_filtered_N is 0). No effect without a cap.
   /// Not together with record_history.
   bool stop_when_cap_settled = false;
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first field out of its range (and the range).
+  void validate() const;
+  bool valid() const;  ///< validate() as a bool
 };
 
 /// cap_settled: only with TrajectoryOptions::stop_when_cap_settled.

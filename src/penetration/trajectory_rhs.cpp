@@ -1,0 +1,145 @@
+// The 1-D trajectory's ODE: the forces on the nose and the cap, the right-hand side and the
+// event functions (trajectory_solve.hpp).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "penetration/trajectory_solve.hpp"
+
+namespace soilpen::trajectory_detail {
+
+CapCoupling::CapCoupling(const CapSpec& spec, const NoseGeometry& nose)
+    : law(spec),
+      face_area(0.25 * std::numbers::pi * spec.face_diameter_m * spec.face_diameter_m),
+      face_station(nose.station_at_radius(0.5 * spec.face_diameter_m)),
+      body_disc_area(face_station == 0 ? std::max(0.0, nose.tip_disc_area_m2() - face_area) : 0.0),
+      stroke(spec.total_stroke_m()),
+      stud_travel(spec.stud_travel_threshold_m > 0 ? spec.stud_travel_threshold_m
+                                                   : spec.total_stroke_m()) {
+  nose.load_moments(face_station, face_station_moments);
+}
+
+double crush_rate(const CapCoupling& cap, const ResistanceLaw& soil, int zone, double v,
+                  double start) {
+  return cap.law.crush_rate(zone, cap.face_area, soil, v, start);
+}
+
+// Cap mode: the zone being crushed (zone_mode_) is changed only at the zone-end roots, so
+// that the right-hand side is smooth between them. A trial step of the integrator that
+// carries the crush a little past the zone's end still sees this zone's (smooth) law;
+// taking the zone from the crush instead put the next zone's jump in the load inside the
+// step, and CVODE, which checks roots only after a successful step, cut its step by its
+// error test failures down to ~1e-13 s before it could cross the end (19 of the 86 steps
+// at 45 m/s went there).
+// Newton's first guess for the crush rate (crush_guess_) is the rate at the last step end,
+// changed only there, so that the right-hand side is a function of the state alone within a
+// step (the root is start-dependent at round-off, and the integrator's extra evaluations for
+// its interpolant, which the force sampling of a full solve asks for, must not change the
+// integration: stop_when_cap_settled takes no samples and reports the same cap values).
+CapForces TrajectorySolve::cap_forces(const double* y) const {
+  CapForces f;
+  const double z = y[kPath], v = y[kSpeed], crush = y[kCrush];
+  if (z < 0) return f;
+  f.crush_rate = crush_rate(*cap_, law_, zone_mode_, v, crush_guess_);
+  f.face = cap_->face_area * law_.normal_stress(v - f.crush_rate);
+  const double body_wet = z - (cap_->stroke - crush);  // embedment behind the face station
+  if (body_wet >= 0) {
+    f.body = cap_->body_disc_area * law_.normal_stress(v) +
+             nose_.axial_force_between(law_, cap_->face_station, cap_->face_station_moments,
+                                       std::min(nose_length_, cap_->face_station + body_wet), v);
+  }
+  return f;
+}
+
+// The rigid nose's force, with the depth-dependent static strength of the diagnosis's
+// extensions (resistance_law.hpp) when the law has them.
+double TrajectorySolve::nose_force(double z, double v) const {
+  double f = nose_.axial_force_fast(law_, z, v);
+  if (depth_terms_ && v > 0) f += (*depth_terms_)(z, sin_angle_);
+  return f;
+}
+
+double TrajectorySolve::total_force(const double* y) const {
+  if (!cap_) return nose_force(y[kPath], y[kSpeed]);
+  const CapForces f = cap_forces(y);
+  return f.face + f.body;
+}
+
+// Stopping at rest (v_stop = 0): the force law drops its static part at v = 0 (sigma_n = 0
+// for vn <= 0), so the right-hand side jumps there from -(F(0+)/m - drive) < 0 to +drive > 0
+// and no implicit Adams step can cross v = 0 (the corrector has no solution across a
+// sliding-mode jump): CVODE shrank its steps without end and hit the step bound. The body is
+// at rest there (the static strength holds it). So below v = 0 the right-hand side continues
+// the forces' limit v -> 0+ (continuous across v = 0), the integrator steps over v = 0 and
+// locates the root g0 = v; nothing past that root is used. Rigid nose only: with the cap
+// the face may still crush as v -> 0+ (R A_f above the zone's static load), so that limit
+// is not a continuous continuation of the coupled rates (and the sweep's cap runs stop).
+int TrajectorySolve::rhs(const double* y_in, double* dy) const {
+  double y_rest[5];
+  const double* y = y_in;
+  if (extend_past_rest_ && !(y_in[kSpeed] > 0)) {
+    std::copy(y_in, y_in + n_, y_rest);
+    y_rest[kSpeed] = std::numeric_limits<double>::min();
+    y = y_rest;
+  }
+  if (!cap_) {
+    const double f = nose_force(y[kPath], y[kSpeed]);
+    dy[kPath] = y_in[kSpeed];
+    dy[kSpeed] = -f / mass_ + drive_;
+    dy[kWork] = f * y_in[kSpeed];
+    return 0;
+  }
+  const CapForces f = cap_forces(y);
+  const double v = y_in[kSpeed], face_speed = v - f.crush_rate;
+  dy[kPath] = face_speed;
+  dy[kSpeed] = -(f.face + f.body) / mass_ + drive_;
+  dy[kWork] = f.face * face_speed + f.body * v;
+  dy[kCrush] = f.crush_rate;
+  dy[kCapEnergy] = f.face * f.crush_rate;
+  return 0;
+}
+
+// Roots: 0 stop velocity; 1 full embedment of the nose (kink). With a cap: 2-4 the ends of
+// the zones (the last is bottoming out); 5 crushing starts/stops (kink); 6 the body's nose
+// touches the soil (kink); 7 the stud reaches the capsule.
+void TrajectorySolve::roots(const double* y, double* g) const {
+  g[0] = y[kSpeed] - v_stop_;
+  if (!cap_) {
+    g[1] = y[kPath] - nose_length_;
+    return;
+  }
+  const double crush = y[kCrush];
+  const double body_wet = y[kPath] - (cap_->stroke - crush);
+  g[1] = body_wet - (nose_length_ - cap_->face_station);
+  for (int i = 0; i < 3; ++i) g[2 + i] = crush - cap_->law.zone_end_m(i);
+  const int zone = zone_mode_;
+  g[5] = zone < 3 ? cap_->face_area * law_.normal_stress(y[kSpeed]) -
+                        cap_->law.static_resistance_zone(zone)
+                  : -1.0;
+  g[6] = body_wet;
+  g[7] = crush - cap_->stud_travel;
+}
+
+detail::OdeRhs TrajectorySolve::rhs_function() const {
+  return [this](double, const double* y, double* dy) { return rhs(y, dy); };
+}
+
+detail::OdeRoots TrajectorySolve::roots_function() const {
+  return [this](double, const double* y, double* g) { roots(y, g); };
+}
+
+// The rigid nose: CVODE's Adams method (two events, a long smooth entry). With the cap:
+// ARKODE's Dormand-Prince 5(4), which restarts at full order after each of the cap's
+// events (up to six: zone ends, crush start/stop, body contact, stud, full embedment),
+// where CVODE's Adams method climbs back from order 1 over ~10 steps each (callgrind, the
+// settled solves of the reliability's default spec at 35 m/s: 42 -> 9.5 steps and
+// 0.545 M -> 0.37 M instructions per sample before the cheaper crush-rate root; the full
+// solves at 35/45/57 m/s 49/53/50 -> 11/12/10 steps). One of each per thread, reused.
+detail::OdeSolver& TrajectorySolve::solver() const {
+  thread_local detail::OdeSolver rigid_solver(3, 2, detail::OdeMethod::cvode_adams);
+  thread_local detail::OdeSolver cap_solver(5, 8, detail::OdeMethod::arkode_erk_dormand_prince);
+  return cap_ ? cap_solver : rigid_solver;
+}
+
+}  // namespace soilpen::trajectory_detail

@@ -1,0 +1,110 @@
+// Private to the 1-D trajectory: one solve of PenetrationModel::solve (trajectory.hpp) as an
+// object, its parts in trajectory_rhs.cpp (right-hand side and events of the ODE),
+// trajectory_events.cpp (the integration loop and its events), tail.cpp (the closed-form
+// tail) and sampling.cpp (the fixed-rate samples, the CFC filter and the result).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "numerics/ode.hpp"
+#include "penetration/depth_strength.hpp"
+#include "soilpen/body/cap.hpp"
+#include "soilpen/penetration/trajectory.hpp"
+
+namespace soilpen::trajectory_detail {
+
+// State: tip path z, body speed v, soil work W; with a cap also crush delta, cap energy E.
+enum { kPath = 0, kSpeed = 1, kWork = 2, kCrush = 3, kCapEnergy = 4 };
+
+// The cap coupled to the nose (cap.hpp): the face is a flat disc at the tip; the body's nose
+// starts at the station where its radius is the face radius, (stroke - delta) behind the face.
+struct CapCoupling {
+  CapCrushLaw law;
+  double face_area;
+  double face_station;    // nose station behind the cap
+  double body_disc_area;  // annulus of a flat tip not covered by the face
+  double stroke;
+  double stud_travel;              // crush at which the stud reaches the capsule
+  double face_station_moments[3];  // load moments G_k at face_station (fixed)
+
+  CapCoupling(const CapSpec& spec, const NoseGeometry& nose);
+};
+
+struct CapForces {
+  double crush_rate = 0;
+  double face = 0;  // soil force on the face (= what the cap transmits)
+  double body = 0;  // soil force on the body's nose
+};
+
+// Massless face: A_f sigma_n(v - v_c) = resistance(zone, v_c) while crushing (v_c > 0).
+double crush_rate(const CapCoupling& cap, const ResistanceLaw& soil, int zone, double v,
+                  double start = 0);
+
+class TrajectorySolve {
+ public:
+  /// Validates the conditions and options (std::invalid_argument) and sets up the state.
+  TrajectorySolve(const PenetrationModel& model, const ImpactConditions& impact,
+                  const TrajectoryOptions& options);
+  TrajectoryResult run();
+
+ private:
+  // trajectory_rhs.cpp: forces, right-hand side, roots.
+  CapForces cap_forces(const double* y) const;
+  double nose_force(double z, double v) const;
+  double total_force(const double* y) const;
+  int rhs(const double* y_in, double* dy) const;
+  void roots(const double* y, double* g) const;
+  detail::OdeRhs rhs_function() const;
+  detail::OdeRoots roots_function() const;
+  detail::OdeSolver& solver() const;
+  // trajectory_events.cpp: the loop, the events, the cap's settling point.
+  bool check_cap_settled(const double* y);
+  void integrate();
+  bool on_event(const detail::OdeStep& step, const double* y, detail::OdeSolver& solver);
+  void note_step_end(const double* y);
+  // tail.cpp
+  bool try_closed_form_tail(double t0, double* y, bool embedded_now, bool uncrushing_now);
+  // sampling.cpp: the samples, the filter and the result.
+  void reserve_samples();
+  void record(double t, const double* y);
+  void note_face_peak(double t, double path, double face);
+  void sample_interpolant(const detail::OdeSolver& solver, double t_end);
+  void record_stop_sample();
+  void assemble();
+  void filter_and_history();
+
+  const ResistanceLaw& law_;
+  const NoseGeometry& nose_;
+  const ImpactConditions& impact_;
+  const TrajectoryOptions& options_;
+  double mass_, sin_angle_, drive_, v_stop_, nose_length_;
+  std::optional<CapCoupling> cap_;
+  int n_;
+  std::optional<DepthStaticForce> depth_terms_;
+  bool extend_past_rest_;
+  bool stop_when_settled_;
+
+  // Cap mode: the zone being crushed (3: bottomed out), changed only at the zone-end roots,
+  // so that the right-hand side is smooth between them (trajectory_rhs.cpp).
+  int zone_mode_ = 0;
+  // Newton's first guess for the crush rate: the rate at the last step end.
+  double crush_guess_ = 0;
+
+  TrajectoryResult result_;
+  detail::OdeOptions ode_;
+  double y0_[5] = {0, 0, 0, 0, 0};
+  double dt_ = 0;
+  std::vector<double> t_samples_, path_samples_, speed_samples_, force_samples_;
+  std::vector<double> face_samples_, crush_samples_, cap_energy_samples_;
+  CapResult cap_result_;
+  double peak_ = 0;
+  double t_ = 0;
+  bool off_grid_stop_sample_ = false;
+  double y_end_[5] = {0, 0, 0, 0, 0};
+  StopReason reason_ = StopReason::t_max;
+  bool cap_settled_ = false;
+  double settled_crush_ = 0, settled_energy_ = 0;
+};
+
+}  // namespace soilpen::trajectory_detail
