@@ -134,7 +134,9 @@ struct MonteCarloOptions {
   double target_cov = 0;       ///< stop when CoV <= target (checked per batch); 0: none
   std::uint64_t batch = 2048;  ///< samples per batch (stopping rule and checkpoints)
   double confidence = 0.95;    ///< of the two-sided interval
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 /// The running tallies (a checkpoint).
@@ -172,7 +174,9 @@ struct FormOptions {
   int max_iterations = 100;
   double tolerance_u = 1e-6;  ///< |u_k+1 - u_k| for convergence
   double tolerance_g = 1e-6;  ///< |g(u*)| / |g(0)|
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct FormResult {
@@ -208,7 +212,9 @@ struct FormCheckOptions {
   int levels = 2;
   double smooth_ratio = 20;  ///< between the kink's 8 and the smooth 64 of the defaults
   double floor = 1e-4;
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct FormCheckFinding {
@@ -269,7 +275,9 @@ struct DesignPointSearchOptions {
   double polish_tolerance_u = 1e-5;  ///< COBYLA's absolute tolerance on u
   double move_tolerance = 1e-3;      ///< in u
   double max_radius = 8;
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct DesignPointSearch {
@@ -297,7 +305,9 @@ struct ImportanceOptions {
   std::uint64_t max_samples = 10000;
   double target_cov = 0;
   std::uint64_t batch = 1024;
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct ImportanceState {
@@ -332,7 +342,9 @@ struct SubsetOptions {
   double p0 = 0.1;  ///< conditional probability of a level; N p0 and 1/p0 integers
   int max_levels = 30;
   double proposal_width = 1.0;  ///< half-width of the uniform component proposal
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct SubsetLevel {
@@ -362,7 +374,9 @@ SubsetResult subset_simulation(int dimension, const LimitStateFunction& g,
 struct SobolOptions {
   std::uint64_t seed = 1;
   std::uint64_t samples = 1000;  ///< N: N (d + 2) evaluations
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct SobolResult {
@@ -386,7 +400,9 @@ struct EvidenceOptions {
   /// n0: the model enters as n0 pseudo-trials on a uniform prior,
   /// Beta(1 + n0 R_model, 1 + n0 (1 - R_model)); 0 gives the uniform prior.
   double prior_weight = 10;
-  bool valid() const;
+  /// Throws std::invalid_argument naming the first wrong field, what it expects, its value.
+  void validate() const;
+  bool valid() const;  ///< validate() without the reason
 };
 
 struct EvidenceResult {
