@@ -26,18 +26,49 @@ double NormalStream::next() {
   return radius * std::cos(2 * std::numbers::pi * u2);
 }
 
-bool ShotDesign::valid() const {
-  if (velocities_mps.empty() || angles_deg.empty() || replicates < 1) return false;
+void ShotDesign::validate() const {
+  if (velocities_mps.empty())
+    throw std::invalid_argument("ShotDesign.velocities_mps: expected at least one velocity");
+  if (angles_deg.empty())
+    throw std::invalid_argument("ShotDesign.angles_deg: expected at least one angle");
+  if (replicates < 1)
+    throw std::invalid_argument(
+        fmt::format("ShotDesign.replicates: expected >= 1, got {}", replicates));
   for (const double v : velocities_mps)
-    if (!(std::isfinite(v) && v > 0)) return false;
+    if (!(std::isfinite(v) && v > 0))
+      throw std::invalid_argument(
+          fmt::format("ShotDesign.velocities_mps: expected velocities > 0 m/s, got {}", v));
   for (const double a : angles_deg)
-    if (!(std::isfinite(a) && a > 0 && a <= 90)) return false;
-  return true;
+    if (!(std::isfinite(a) && a > 0 && a <= 90))
+      throw std::invalid_argument(
+          fmt::format("ShotDesign.angles_deg: expected angles in (0, 90] deg, got {}", a));
+}
+
+bool ShotDesign::valid() const {
+  try {
+    validate();
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
+void DepthNoise::validate() const {
+  if (!(std::isfinite(relative) && relative >= 0 && relative < 0.5))
+    throw std::invalid_argument(
+        fmt::format("DepthNoise.relative: expected a value in [0, 0.5), got {}", relative));
+  if (!(std::isfinite(absolute_m) && absolute_m >= 0))
+    throw std::invalid_argument(
+        fmt::format("DepthNoise.absolute_m: expected a value >= 0 m, got {}", absolute_m));
 }
 
 bool DepthNoise::valid() const {
-  return std::isfinite(relative) && relative >= 0 && relative < 0.5 && std::isfinite(absolute_m) &&
-         absolute_m >= 0;
+  try {
+    validate();
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
 }
 
 double DepthNoise::sigma_m(double depth_m) const {
@@ -46,8 +77,8 @@ double DepthNoise::sigma_m(double depth_m) const {
 
 ObservationSet generate_observations(const ForwardSetup& setup, const ShotDesign& design,
                                      const DepthNoise& noise) {
-  if (!design.valid()) throw std::invalid_argument("ShotDesign: invalid");
-  if (!noise.valid()) throw std::invalid_argument("DepthNoise: invalid");
+  design.validate();
+  noise.validate();
   if (!setup.valid()) throw std::invalid_argument("ForwardSetup: invalid");
   const PenetrationModel model(setup.imitator, setup.law);
   NormalStream normal(noise.seed);

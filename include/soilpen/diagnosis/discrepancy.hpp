@@ -117,6 +117,8 @@ struct DiagnoseOptions {
   bool suggest = false;  ///< also suggest shots when the answer is not ambiguous
   std::vector<double> suggest_velocities_mps{10, 20, 30, 40, 50, 60, 70, 80};
   std::vector<double> suggest_angles_deg{30, 45, 60, 75, 90};
+  /// Throws std::invalid_argument naming the first wrong field and what it expects.
+  void validate() const;
   bool valid() const;
 };
 
@@ -158,6 +160,8 @@ struct HistoryDesign {
   HistoryKind kind = HistoryKind::force_vs_depth;
   int points = 40;               ///< per history, evenly spread over the penetration
   double noise_relative = 0.03;  ///< of the history's peak, per point
+  /// Throws std::invalid_argument naming the first wrong field (checked only when enabled).
+  void validate() const;
 };
 
 /// Observations (and, if asked, one history for the first replicate of every condition)
@@ -173,6 +177,8 @@ struct CampaignDesign {
   DepthNoise noise;
   HistoryDesign histories;
   double moisture_max = 0;
+  /// Throws std::invalid_argument naming the first wrong field and what it expects.
+  void validate() const;
   bool valid() const;
 };
 

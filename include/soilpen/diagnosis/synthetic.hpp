@@ -35,6 +35,8 @@ struct ShotDesign {
   std::vector<double> velocities_mps{35, 45, 52, 57};
   std::vector<double> angles_deg{45, 60, 80};
   int replicates = 4;
+  /// Throws std::invalid_argument naming the first wrong field and what it expects.
+  void validate() const;
   bool valid() const;
 };
 
@@ -43,6 +45,8 @@ struct DepthNoise {
   double relative = 0.02;
   double absolute_m = 0;
   std::uint64_t seed = 20261216;
+  /// Throws std::invalid_argument naming the first wrong field and what it expects.
+  void validate() const;
   bool valid() const;
   /// The noise's standard deviation at a model depth.
   double sigma_m(double depth_m) const;
