@@ -250,6 +250,9 @@ int main(int argc, char** argv) {
       ->add_option("--checkpoint", rel_args.checkpoint,
                    "mc/is: save the tallies here after each batch; resume from it")
       ->type_name("FILE");
+  reliability->add_flag(
+      "--checkpoint-strict", rel_args.checkpoint_strict,
+      "mc/is: refuse (exit 2) a checkpoint of another run instead of starting over");
   add_format_option(reliability, rel_args.format, {"text", "json"});
 
   CLI::App* fit = app.add_subcommand(

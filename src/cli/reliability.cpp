@@ -24,6 +24,7 @@
 
 #include "common.hpp"
 #include "soilpen/io/io.hpp"
+#include "soilpen/reliability/checkpoint.hpp"
 #include "soilpen/reliability/reliability.hpp"
 #include "soilpen/reliability/uncertainty.hpp"
 
@@ -33,8 +34,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 namespace {
-
-constexpr const char* kCheckpointFormat = "soilpen-reliability-checkpoint-1";
 
 /// True when started by mpirun/mpiexec (OpenMPI, MPICH/PMI or PMIx environments).
 bool launched_by_mpi() {
@@ -115,61 +114,6 @@ json failures_json(const CapLimitState& g, const std::vector<SolverFailure>& fai
   return list;
 }
 
-std::vector<SolverFailure> failures_from_json(const json& list) {
-  std::vector<SolverFailure> out;
-  for (const json& f : list)
-    out.push_back({f.at("index").get<std::uint64_t>(), f.at("u").get<std::vector<double>>(),
-                   f.at("message").get<std::string>()});
-  return out;
-}
-
-json failures_to_checkpoint(const std::vector<SolverFailure>& failures) {
-  json list = json::array();
-  for (const SolverFailure& f : failures)
-    list.push_back({{"index", f.index}, {"u", f.u}, {"message", f.message}});
-  return list;
-}
-
-/// The checkpoint: what the run is (so that a different run cannot resume it) and its state.
-struct Checkpoint {
-  std::string file;
-  json identity;
-  std::optional<json> saved;  ///< the saved state, when resuming
-};
-
-Checkpoint open_checkpoint(const std::string& file, const json& identity) {
-  Checkpoint c{file, identity, std::nullopt};
-  if (file.empty()) return c;
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return c;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, 0, "", "a readable checkpoint file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(file, 0, "",
-                     std::string("a checkpoint written by soilpen (") + e.what() + ")");
-  }
-  if (!j.is_object() || j.value("format", "") != kCheckpointFormat || !j.contains("state"))
-    throw InputError(file, 0, "format", std::string("a checkpoint of format ") + kCheckpointFormat);
-  for (const auto& [key, value] : identity.items())
-    if (!j.contains(key) || j[key] != value)
-      throw InputError(
-          file, 0, key,
-          fmt::format("the same {} as this run ({}), to resume it", key, value.dump()));
-  c.saved = j["state"];
-  return c;
-}
-
-void save_checkpoint(const Checkpoint& c, const json& state) {
-  if (c.file.empty()) return;
-  json j = {{"format", kCheckpointFormat}};
-  for (const auto& [key, value] : c.identity.items()) j[key] = value;
-  j["state"] = state;
-  write_file_atomically(c.file, j.dump(1) + "\n");
-}
-
 /// The estimate's keys, in the order every sampling method records them.
 void put_estimate(json& j, double p_failure, double ci_low, double ci_high, double confidence,
                   double cov) {
@@ -181,52 +125,27 @@ void put_estimate(json& j, double p_failure, double ci_low, double ci_high, doub
   j["cov"] = number_or_null(cov);
 }
 
-// A sampling method's state in a checkpoint, and back.
-json to_checkpoint(const MonteCarloState& s) {
-  return {{"samples", s.samples},
-          {"failures", s.failures},
-          {"solver_failures", failures_to_checkpoint(s.solver_failures)}};
+/// The checkpoint of a sampling run (checkpoint.hpp): no file on the ranks that do not write.
+CheckpointOptions checkpoint_options(const ReliabilityArgs& args, const UncertaintySpec& spec,
+                                     bool root) {
+  CheckpointOptions c;
+  if (args.checkpoint.empty() || !root) return c;
+  c.file = args.checkpoint;
+  c.strict = args.checkpoint_strict;
+  c.identity = spec_identity(spec);
+  // Importance sampling is centred on the design point, which --local-form changes.
+  if (args.method == "is") c.identity.emplace_back("local_form", args.local_form ? "1" : "0");
+  c.inputs = {spec.file, spec.soil_file, spec.imitator_file};
+  return c;
 }
 
-json to_checkpoint(const ImportanceState& s) {
-  return {{"samples", s.samples},
-          {"hits", s.hits},
-          {"sum_w", s.sum_w},
-          {"sum_w2", s.sum_w2},
-          {"solver_failures", failures_to_checkpoint(s.solver_failures)}};
-}
-
-void from_checkpoint(const json& s, MonteCarloState& state) {
-  state =
-      MonteCarloState{s.at("samples").get<std::uint64_t>(), s.at("failures").get<std::uint64_t>(),
-                      failures_from_json(s.at("solver_failures"))};
-}
-
-void from_checkpoint(const json& s, ImportanceState& state) {
-  state = ImportanceState{s.at("samples").get<std::uint64_t>(), s.at("hits").get<std::uint64_t>(),
-                          s.at("sum_w").get<double>(), s.at("sum_w2").get<double>(),
-                          failures_from_json(s.at("solver_failures"))};
-}
-
-/// A sampling run's checkpoint: the state to resume from, when one was saved, and the
-/// callback that saves the state after each batch. Only the root rank reads and writes it.
+/// What the checkpoint said, on stderr and in the report; the samples it was resumed from.
 template <class State>
-struct Resumable {
-  std::optional<State> resume;
-  std::function<void(const State&)> on_batch;
-  const State* start() const { return resume ? &*resume : nullptr; }
-  std::uint64_t resumed_from() const { return resume ? resume->samples : 0; }
-};
-
-template <class State>
-Resumable<State> open_resumable(const std::string& file, const json& identity, bool root) {
-  const Checkpoint cp = open_checkpoint(root ? file : "", identity);
-  Resumable<State> r;
-  if (cp.saved) from_checkpoint(*cp.saved, r.resume.emplace());
-  r.on_batch = [cp, root](const State& s) {
-    if (root) save_checkpoint(cp, to_checkpoint(s));
-  };
-  return r;
+std::uint64_t report_checkpoint(const Resume<State>& cp, std::uint64_t asked, json& j) {
+  for (const std::string& w : cp.warnings) std::cerr << "soilpen: warning: " << w << "\n";
+  j["checkpoint_warnings"] = cp.warnings;
+  if (cp.holds_more_than_asked) j["samples_requested"] = asked;
+  return cp.state ? cp.state->samples : 0;
 }
 
 void print_text(const json& j, std::ostream& out) {
@@ -309,12 +228,7 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   j["spec"] = spec_file;
   j["spec_name"] = spec.name;
   double p_failure = 0;
-  json identity = {{"method", method},
-                   {"spec_sha256", sha256_file(spec_file)},
-                   {"seed", args.seed},
-                   {"dimension", d}};
-  // Importance sampling is centred on the design point, which --local-form changes.
-  if (method == "is") identity["local_form"] = args.local_form;
+  const CheckpointOptions checkpoint = checkpoint_options(args, spec, root);
 
   if (method == "mc") {
     MonteCarloOptions o;
@@ -322,9 +236,10 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     // With a target CoV and no limit: up to 1e6 samples.
     o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 1000000 : 10000;
     o.target_cov = args.target_cov;
-    const auto cp = open_resumable<MonteCarloState>(args.checkpoint, identity, root);
+    const auto cp = load_checkpoint(checkpoint, o, d);
+    const auto save = [&](const MonteCarloState& s) { save_checkpoint(checkpoint, o, d, s); };
     const MonteCarloResult r =
-        crude_monte_carlo(d, g, *evaluator, o, cp.start(), cp.on_batch, progress);
+        crude_monte_carlo(d, g, *evaluator, o, cp.state ? &*cp.state : nullptr, save, progress);
     p_failure = r.p_failure;
     put_estimate(j, r.p_failure, r.ci_low, r.ci_high, o.confidence, r.cov);
     j["samples"] = r.state.samples;
@@ -332,7 +247,7 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
     j["target_cov"] = args.target_cov;
     j["reached_target_cov"] = r.reached_target_cov;
     j["model_calls"] = r.model_calls;
-    j["resumed_from"] = cp.resumed_from();
+    j["resumed_from"] = checkpoint.file.empty() ? 0 : report_checkpoint(cp, o.max_samples, j);
     j["solver_failure_count"] = r.state.solver_failures.size();
     j["solver_failures"] = failures_json(model, r.state.solver_failures);
   } else if (method == "form" || method == "is") {
@@ -458,16 +373,19 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
       o.seed = args.seed;
       o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 100000 : 2000;
       o.target_cov = args.target_cov;
-      const auto cp = open_resumable<ImportanceState>(args.checkpoint, identity, root);
-      const ImportanceResult r = importance_sampling(d, g, *evaluator, f.design_point, o,
-                                                     cp.start(), cp.on_batch, progress);
+      const auto cp = load_checkpoint(checkpoint, o, d, f.design_point);
+      const auto save = [&](const ImportanceState& s) {
+        save_checkpoint(checkpoint, o, d, f.design_point, s);
+      };
+      const ImportanceResult r = importance_sampling(
+          d, g, *evaluator, f.design_point, o, cp.state ? &*cp.state : nullptr, save, progress);
       p_failure = r.p_failure;
       put_estimate(j, r.p_failure, r.ci_low, r.ci_high, 0.95, r.cov);
       j["samples"] = r.state.samples;
       j["hits"] = r.state.hits;
       j["target_cov"] = args.target_cov;
       j["reached_target_cov"] = r.reached_target_cov;
-      j["resumed_from"] = cp.resumed_from();
+      j["resumed_from"] = checkpoint.file.empty() ? 0 : report_checkpoint(cp, o.max_samples, j);
       calls += r.model_calls;
       failures = r.state.solver_failures;
     }

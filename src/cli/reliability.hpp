@@ -20,6 +20,8 @@ struct ReliabilityArgs {
   std::string format = "text";  ///< text | json
   std::string checkpoint;       ///< mc, is: save/resume the tallies here
   bool local_form = false;      ///< form, is: HL-RF's design point only, no search beyond it
+
+  bool checkpoint_strict = false;  ///< refuse a checkpoint of another run (else start over)
 };
 
 /// Runs the method; under mpirun (a build with SOILPEN_WITH_MPI) the samples are split

@@ -1,8 +1,13 @@
-// Atomic file output, SHA-256 (FIPS 180-4) and the data folder.
+// Atomic file output, bounded reads of regular files, SHA-256 (FIPS 180-4), the program's
+// identity and the data folder.
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -160,6 +165,53 @@ std::string sha256_file(const fs::path& path) {
   }
   if (in.bad()) throw InputError(path.string(), 0, "", "a readable file");
   return hash.hex_digest();
+}
+
+std::optional<std::string> read_regular_file(const fs::path& path, std::uintmax_t max_bytes) {
+  const std::string name = path.string();
+  struct stat st {};
+  if (::lstat(name.c_str(), &st) != 0) {
+    if (errno == ENOENT) return std::nullopt;
+    throw InputError(name, 0, "", "a readable regular file");
+  }
+  if (S_ISLNK(st.st_mode)) throw InputError(name, 0, "", "a regular file, not a symbolic link");
+  const int fd = ::open(name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw InputError(name, 0, "", "a readable regular file");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+    throw InputError(name, 0, "",
+                     "a regular file (not a FIFO, device, socket, folder or link to one)");
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    throw InputError(name, 0, "",
+                     fmt::format("a file of at most {} bytes, got {}", max_bytes, st.st_size));
+  // Read at most max_bytes + 1: a file that grows after fstat is still caught by the bound.
+  std::string bytes;
+  std::array<char, 1 << 16> buffer{};
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(name, 0, "", "a readable regular file");
+    }
+    if (n == 0) break;
+    bytes.append(buffer.data(), static_cast<std::size_t>(n));
+    if (bytes.size() > max_bytes)
+      throw InputError(name, 0, "", fmt::format("a file of at most {} bytes", max_bytes));
+  }
+  return bytes;
+}
+
+std::string program_identity() {
+  struct stat st {};
+  if (::stat("/proc/self/exe", &st) != 0) return "";
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  return exe.string() + " " + std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) +
+         "." + std::to_string(st.st_mtim.tv_nsec);
 }
 
 fs::path default_data_dir() {

@@ -61,7 +61,10 @@ ImportanceResult importance_sampling(int d, const LimitStateFunction& g, const E
   std::vector<double> u(d);
   while (!done()) {
     const std::uint64_t first = s.samples;
-    const std::uint64_t count = std::min(options.batch, options.max_samples - first);
+    // Batches end at multiples of the batch size (or at the limit), also after resuming from
+    // a short last batch: a checkpoint always lies on that structure (checkpoint.hpp).
+    const std::uint64_t count =
+        std::min(options.batch - first % options.batch, options.max_samples - first);
     const auto values = evaluator.evaluate(
         count, d, [&](std::uint64_t i, std::span<double> p) { sample(first + i, p); }, g);
     r.model_calls += count;

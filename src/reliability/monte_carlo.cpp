@@ -56,7 +56,10 @@ MonteCarloResult crude_monte_carlo(int dimension, const LimitStateFunction& g,
   };
   while (!done()) {
     const std::uint64_t first = s.samples;
-    const std::uint64_t count = std::min(options.batch, options.max_samples - first);
+    // Batches end at multiples of the batch size (or at the limit), also after resuming from
+    // a short last batch: a checkpoint always lies on that structure (checkpoint.hpp).
+    const std::uint64_t count =
+        std::min(options.batch - first % options.batch, options.max_samples - first);
     const auto values = evaluator.evaluate(
         count, dimension,
         [&](std::uint64_t i, std::span<double> u) { stream.normals(first + i, u); }, g);

@@ -1,7 +1,5 @@
 #include "soilpen/soil/law_cache.hpp"
 
-#include <sys/stat.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,17 +24,6 @@ std::string hex(double x) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%a", x);
   return buffer;
-}
-
-// The running program: a rebuilt or replaced binary has another size or mtime.
-std::string program_identity() {
-  struct stat st {};
-  if (stat("/proc/self/exe", &st) != 0) return "";
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return "";
-  return exe.string() + " " + std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) +
-         "." + std::to_string(st.st_mtim.tv_nsec);
 }
 
 json law_to_json(const ResistanceLaw& law) {

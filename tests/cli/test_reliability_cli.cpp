@@ -66,12 +66,20 @@ TEST(ReliabilityCli, ResumedFromCheckpointEqualsUninterrupted) {
         run_json({"--method", method, "--samples", "200", "--seed", "7", "--checkpoint", cp});
     EXPECT_EQ(resumed["resumed_from"], 80) << method;
     EXPECT_EQ(numbers(resumed), numbers(whole)) << method;
-    // A checkpoint of another run is refused, naming the differing key.
+    // A checkpoint of another run is refused under --checkpoint-strict, naming the differing
+    // key; without it the run starts over with a warning saying so.
+    const test::CliRun strict =
+        run_cli({"reliability", "--spec", kSpec, "--method", method, "--samples", "200", "--seed",
+                 "8", "--checkpoint", cp, "--checkpoint-strict"});
+    EXPECT_EQ(strict.status, 2) << describe(strict);
+    EXPECT_NE(strict.err.find(cp), std::string::npos) << strict.err;
+    EXPECT_NE(strict.err.find("seed"), std::string::npos) << strict.err;
     const test::CliRun other = run_cli({"reliability", "--spec", kSpec, "--method", method,
-                                        "--samples", "200", "--seed", "8", "--checkpoint", cp});
-    EXPECT_EQ(other.status, 2) << describe(other);
+                                        "--samples", "40", "--seed", "8", "--checkpoint", cp});
+    EXPECT_EQ(other.status, 0) << describe(other);
     EXPECT_NE(other.err.find(cp), std::string::npos) << other.err;
     EXPECT_NE(other.err.find("seed"), std::string::npos) << other.err;
+    EXPECT_NE(other.out.find("starting over"), std::string::npos) << other.out;
   }
 }
 

@@ -6,6 +6,7 @@
 // expected.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -53,6 +54,19 @@ std::string sha256_hex(std::string_view bytes);
 /// SHA-256 of the bytes of the file at `path`, as 64 lower-case hex digits. Throws
 /// InputError if the file cannot be read (or is a folder).
 std::string sha256_file(const std::filesystem::path& path);
+
+/// The bytes of the regular file at `path`, at most `max_bytes` of them; std::nullopt when
+/// nothing is there. Anything else is refused with an InputError naming the file: a
+/// symbolic link (whatever it points to), a FIFO, a device, a socket or a folder, and a
+/// file over the bound. The file is opened with O_NOFOLLOW | O_NONBLOCK and checked with
+/// fstat on the open descriptor, so that a FIFO cannot block the open and a device or a link
+/// swapped in after a check is never read.
+std::optional<std::string> read_regular_file(const std::filesystem::path& path,
+                                             std::uintmax_t max_bytes);
+
+/// The running program's identity: the path, size and modification time of /proc/self/exe
+/// (a rebuilt or replaced binary has another size or time); empty when it cannot be told.
+std::string program_identity();
 
 /// The project's data folder (the source tree's data/ unless SOILPEN_DATA_DIR is set).
 std::filesystem::path default_data_dir();
