@@ -1,5 +1,7 @@
 #include "soilpen/soil/law_cache.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +12,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
 
 namespace soilpen {
@@ -124,12 +127,56 @@ SoilLaw from_json(const json& j) {
   return s;
 }
 
-std::string slurp_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+// Bound on an entry read: a derived law with its cavity-expansion table is some 10 kB.
+constexpr std::uintmax_t kMaxEntryBytes = std::uintmax_t{4} << 20;
+
+// The SHA-256 of an entry's content: its key text and its law, as written.
+std::string content_sha256(const json& key, const json& soil_law) {
+  return sha256_hex(json{{"key", key}, {"soil_law", soil_law}}.dump());
+}
+
+void note(const std::filesystem::path& entry, const std::string& what) {
+  std::fprintf(stderr, "soilpen: note: law cache entry %s %s\n", entry.string().c_str(),
+               what.c_str());
+}
+
+// The law of the entry when it can be used; otherwise nullopt, with a note on stderr for an
+// entry that is there but unusable, and `writable` false when the path is not a regular file
+// (a link, FIFO or device is never read, nor replaced).
+std::optional<SoilLaw> read_entry(const std::filesystem::path& entry, const std::string& key,
+                                  bool& writable) {
+  std::optional<std::string> text;
+  try {
+    text = read_regular_file(entry, kMaxEntryBytes);
+  } catch (const InputError& e) {
+    std::error_code ec;
+    writable = std::filesystem::is_regular_file(std::filesystem::symlink_status(entry, ec));
+    note(entry,
+         fmt::format("is not used ({}){}", e.expected(),
+                     writable ? ": derived again and replaced" : ": derived, left as it is"));
+    return std::nullopt;
+  }
+  if (!text) return std::nullopt;
+  std::string why;
+  try {
+    const json j = json::parse(*text);
+    if (!j.is_object() || !j.contains("key") || j["key"] != key) {
+      why = "is not an entry of this key";
+    } else if (!j.contains("content_sha256") ||
+               j["content_sha256"] != content_sha256(j["key"], j.at("soil_law"))) {
+      why = "fails its SHA-256 checksum (edited or damaged)";
+    } else {
+      try {
+        return from_json(j.at("soil_law"));
+      } catch (const std::exception&) {
+        why = "holds invalid values";
+      }
+    }
+  } catch (const std::exception&) {
+    why = "is not a complete entry (not JSON, truncated or incomplete)";
+  }
+  note(entry, why + ": derived again and replaced");
+  return std::nullopt;
 }
 
 }  // namespace
@@ -194,19 +241,14 @@ SoilLaw derive_soil_law_cached(const Soil& soil, const SoilLawOptions& options,
   const std::string key = law_cache_key_text(soil, options);
   if (key.empty()) return derive_soil_law(soil, options);
   const std::filesystem::path entry = *dir / (sha256_hex(key) + ".json");
-  try {
-    const std::string text = slurp_file(entry);
-    if (!text.empty()) {
-      const json j = json::parse(text);
-      if (j.at("key").get<std::string>() == key) return from_json(j.at("soil_law"));
-    }
-  } catch (const std::exception&) {
-    // unreadable, truncated, foreign or invalid: derive and replace it
-  }
+  bool writable = true;
+  if (std::optional<SoilLaw> cached = read_entry(entry, key, writable)) return *cached;
   SoilLaw law = derive_soil_law(soil, options);
+  if (!writable) return law;
   try {
     std::filesystem::create_directories(*dir);
-    const json j{{"key", key}, {"soil_law", to_json(law)}};
+    json j{{"key", key}, {"soil_law", to_json(law)}};
+    j["content_sha256"] = content_sha256(j["key"], j["soil_law"]);
     write_file_atomically(entry, j.dump(1) + "\n");
   } catch (const std::exception&) {
     // a cache that cannot be written only costs the next run the derivation

@@ -4,9 +4,11 @@
 // trusted (the law is derived again and the entry replaced); an unwritable folder still
 // gives the derived law; the CLI's simulate gives byte-identical output from the cache.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -32,6 +34,32 @@ std::vector<fs::path> entries(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".json") out.push_back(e.path());
   return out;
+}
+
+// An entry's text with its content checksum recomputed (as law_cache.cpp writes it): an edit
+// that only the value checks can catch.
+std::string resealed(nlohmann::json j) {
+  j["content_sha256"] =
+      soilpen::sha256_hex(nlohmann::json{{"key", j["key"]}, {"soil_law", j["soil_law"]}}.dump());
+  return j.dump();
+}
+
+// The law derived through the cache, with what was said on stderr.
+SoilLaw cached(const soilpen::Soil& soil, const fs::path& dir, std::string& err) {
+  testing::internal::CaptureStderr();
+  SoilLaw law = soilpen::derive_soil_law_cached(soil, {}, dir);
+  err = testing::internal::GetCapturedStderr();
+  return law;
+}
+
+// The text with the first digit after the last `after` changed (1 -> 2, anything else -> 1).
+// The last: the entry's keys are sorted, so "law" (what a run uses) comes after "fit".
+std::string one_digit(std::string text, const std::string& after) {
+  auto at = text.rfind(after);
+  EXPECT_NE(at, std::string::npos) << after;
+  at = text.find_first_of("0123456789", at + after.size());
+  text[at] = text[at] == '1' ? '2' : '1';
+  return text;
 }
 
 // Exact equality of everything a command prints from a SoilLaw.
@@ -70,13 +98,12 @@ TEST(LawCache, HitIsBitIdenticalToDerivation) {
   const SoilLaw second = soilpen::derive_soil_law_cached(soil, {}, dir.path());
   expect_identical(first, derived);
   expect_identical(second, derived);
-  // The entry is what the second call read: replace its law by another valid one and the
-  // call returns that (so the hit really comes from the file), then restore it.
+  // The entry is what the second call read: replace its law by another valid one, with its
+  // checksum made to match, and the call returns that (so the hit really comes from the file).
   const fs::path entry = entries(dir.path()).front();
-  const std::string text = soilpen::test::slurp(entry);
-  auto j = nlohmann::json::parse(text);
+  auto j = nlohmann::json::parse(soilpen::test::slurp(entry));
   j["soil_law"]["law"]["inertial_B"] = 2.5;
-  soilpen::test::spit(entry, j.dump());
+  soilpen::test::spit(entry, resealed(j));
   EXPECT_EQ(soilpen::derive_soil_law_cached(soil, {}, dir.path()).law.inertial_B, 2.5);
 }
 
@@ -128,10 +155,99 @@ TEST(LawCache, BadEntriesAreNeverTrusted) {
   };
   for (std::size_t i = 0; i < bad.size(); ++i) {
     soilpen::test::spit(entry, bad[i]);
-    expect_identical(soilpen::derive_soil_law_cached(soil, {}, dir.path()), derived);
-    // Replaced by a good entry again.
+    std::string err;
+    expect_identical(cached(soil, dir.path(), err), derived);
+    // Replaced by a good entry again, with a note naming the file (an empty file too).
     EXPECT_EQ(soilpen::test::slurp(entry), good) << "case " << i;
+    EXPECT_NE(err.find(entry.string()), std::string::npos) << "case " << i << ": " << err;
   }
+  std::string err;
+  cached(soil, dir.path(), err);
+  EXPECT_EQ(err, "") << "a good entry is used without a word";
+}
+
+// An entry changed by hand, even by one digit of B or C, fails its checksum and is replaced;
+// values that cannot be a derived law are refused even with a matching checksum.
+TEST(LawCache, ChangedOrInvalidEntriesAreReplaced) {
+  const soilpen::test::TempDir dir;
+  const soilpen::Soil soil = dry_sand();
+  const SoilLaw derived = soilpen::derive_soil_law(soil);
+  soilpen::derive_soil_law_cached(soil, {}, dir.path());
+  const fs::path entry = entries(dir.path()).front();
+  const std::string good = soilpen::test::slurp(entry);
+  auto with = [&](auto edit) {
+    auto j = nlohmann::json::parse(good);
+    edit(j);
+    return resealed(j);
+  };
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"checksum", one_digit(good, "\"inertial_B\":")},
+      {"checksum", one_digit(good, "\"linear_Pa_s_per_m\":")},
+      {"checksum", one_digit(good, "\"static_Pa\":")},
+      {"checksum", one_digit(good, "\"initial_modulus_Pa\":")},
+      {"checksum", one_digit(good, "\"content_sha256\":")},
+      {"checksum",
+       [&] {
+         auto j = nlohmann::json::parse(good);
+         j.erase("content_sha256");
+         return j.dump();
+       }()},
+      {"invalid", with([](auto& j) { j["soil_law"]["law"]["inertial_B"] = -1.0; })},
+      {"invalid", with([](auto& j) { j["soil_law"]["law"]["static_Pa"] = "many"; })},
+      {"invalid", with([](auto& j) { j["soil_law"]["hydrostat"]["exponent"] = nullptr; })},
+      {"invalid", with([](auto& j) { j["soil_law"]["cavity"]["points"][0] = 3; })},
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    SCOPED_TRACE(i);
+    soilpen::test::spit(entry, bad[i].second);
+    std::string err;
+    expect_identical(cached(soil, dir.path(), err), derived);
+    EXPECT_EQ(soilpen::test::slurp(entry), good);
+    EXPECT_NE(err.find(entry.string()), std::string::npos) << err;
+    EXPECT_NE(err.find(bad[i].first == "checksum" ? "checksum" : "invalid"), std::string::npos)
+        << err;
+  }
+}
+
+// Only a regular file is read as an entry: a FIFO (which would block a read), a link to
+// /dev/zero (endless), a link to a good entry, or a file over the size bound are not used;
+// the law is derived, and a path that is not a regular file is left in place.
+TEST(LawCache, OnlyBoundedRegularFilesAreRead) {
+  const soilpen::test::TempDir dir;
+  const soilpen::Soil soil = dry_sand();
+  const SoilLaw derived = soilpen::derive_soil_law(soil);
+  soilpen::derive_soil_law_cached(soil, {}, dir.path());
+  const fs::path entry = entries(dir.path()).front();
+  const std::string good = soilpen::test::slurp(entry);
+  const fs::path elsewhere = dir / "good_copy";
+  soilpen::test::spit(elsewhere, good);
+  const std::vector<std::pair<const char*, std::function<void()>>> cases{
+      {"fifo", [&] { ASSERT_EQ(::mkfifo(entry.c_str(), 0600), 0); }},
+      {"link to /dev/zero", [&] { fs::create_symlink("/dev/zero", entry); }},
+      {"link to a FIFO",
+       [&] {
+         const fs::path f = dir / "a_fifo";
+         if (!fs::exists(f)) ASSERT_EQ(::mkfifo(f.c_str(), 0600), 0);
+         fs::create_symlink(f, entry);
+       }},
+      {"link to a good entry", [&] { fs::create_symlink(elsewhere, entry); }},
+  };
+  for (const auto& [what, make] : cases) {
+    SCOPED_TRACE(what);
+    fs::remove(entry);
+    make();
+    std::string err;
+    expect_identical(cached(soil, dir.path(), err), derived);
+    EXPECT_NE(err.find(entry.string()), std::string::npos) << err;
+    EXPECT_FALSE(fs::is_regular_file(fs::symlink_status(entry))) << "left in place";
+  }
+  // Over the bound (4 MiB): not read, replaced.
+  fs::remove(entry);
+  soilpen::test::spit(entry, good + std::string(5 << 20, ' '));
+  std::string err;
+  expect_identical(cached(soil, dir.path(), err), derived);
+  EXPECT_NE(err.find("bytes"), std::string::npos) << err;
+  EXPECT_EQ(soilpen::test::slurp(entry), good);
 }
 
 TEST(LawCache, UnwritableFolderStillDerives) {
@@ -170,6 +286,32 @@ TEST(LawCache, SimulateOutputIsTheSameFromTheCache) {
     unsetenv("XDG_CACHE_HOME");
   ASSERT_EQ(uncached.status, 0) << soilpen::test::describe(uncached);
   EXPECT_EQ(first.out, uncached.out);
+}
+
+// A cache entry whose C (then B) was changed by one digit: simulate prints what it prints
+// with the cache off, and a note naming the entry.
+TEST(LawCache, SimulateIgnoresAnEditedEntry) {
+  const soilpen::test::TempDir dir;
+  const char* given = std::getenv("XDG_CACHE_HOME");
+  const std::string previous = given ? given : "";
+  ASSERT_EQ(setenv("XDG_CACHE_HOME", dir.path().c_str(), 1), 0);
+  const std::vector<std::string> args{"simulate", "--velocity", "45",  "--angle",
+                                      "80",       "--format",   "json"};
+  const auto first = soilpen::test::run_cli(args);
+  ASSERT_EQ(first.status, 0) << soilpen::test::describe(first);
+  ASSERT_EQ(entries(dir / "soilpen").size(), 1u);
+  const fs::path entry = entries(dir / "soilpen").front();
+  for (const char* key : {"\"linear_Pa_s_per_m\":", "\"inertial_B\":"}) {
+    soilpen::test::spit(entry, one_digit(soilpen::test::slurp(entry), key));
+    const auto edited = soilpen::test::run_cli(args);
+    ASSERT_EQ(edited.status, 0) << soilpen::test::describe(edited);
+    EXPECT_EQ(edited.out, first.out) << key;
+    EXPECT_NE(edited.err.find(entry.string()), std::string::npos) << edited.err;
+  }
+  if (given)
+    setenv("XDG_CACHE_HOME", previous.c_str(), 1);
+  else
+    unsetenv("XDG_CACHE_HOME");
 }
 
 }  // namespace

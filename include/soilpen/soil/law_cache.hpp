@@ -7,8 +7,13 @@
 // entry of another build), the SHA-256 of the soil file and of the hydrostat file, every
 // parsed input the derivation reads (Mat 14 constants, hydrostat points, bit-exact as
 // hex-floats) and the options. An entry is <key>.json in the folder, written with
-// write_file_atomically; it repeats the key text, and is used only if it parses, carries the
-// same key text and gives finite, valid values; anything else is ignored (and replaced).
+// write_file_atomically; it repeats the key text and carries the SHA-256 of its content (key
+// text and law as written). It is used only if it is a regular file (not a link, FIFO or
+// device: read with read_regular_file, at most 4 MiB), parses, carries the same key text,
+// matches its checksum (an entry edited by hand, even by one digit, does not) and gives
+// finite, valid values. An entry that is there but fails any of these is derived again and
+// replaced, with a note naming the file on stderr; a path that is not a regular file is
+// never replaced.
 // Doubles round-trip exactly through the JSON, so a cached law is bit-identical to a derived
 // one. Laws from a [resistance] override are not cached (there is nothing to derive).
 #pragma once
