@@ -16,6 +16,7 @@
 
 #include "soilpen/errors.hpp"
 #include "soilpen/flight/table.hpp"
+#include "soilpen/io/toml_nesting.hpp"
 
 namespace soilpen {
 
@@ -281,6 +282,7 @@ UncertaintySpec read_uncertainty_spec(const fs::path& path) {
   if (!in || fs::is_directory(path, ec)) throw InputError(spec.file, 0, "", "a readable file");
   std::ostringstream text;
   text << in.rdbuf();
+  check_toml_nesting(text.str(), spec.file);
   toml::table root;
   try {
     root = toml::parse(text.str(), spec.file);

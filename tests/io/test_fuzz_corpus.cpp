@@ -2,7 +2,8 @@
 // (seeds) and tests/fuzz/regressions/<target>/ (inputs that once crashed a reader, kept with
 // the fix) goes through the reader of its target in the ordinary build, which must return
 // or throw InputError naming the file, never anything else (tools/fuzz runs the same readers
-// under libFuzzer with ASan and UBSan). Seeds that are real data must read cleanly.
+// under libFuzzer with ASan and UBSan). Seeds that are real data must read cleanly; the
+// seeds of a known bad class (toml_deep_*: nesting beyond the bound) must be refused.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -49,6 +50,12 @@ const std::map<std::string, Reader>& readers() {
   return r;
 }
 
+// Seeds of a class of bad input that must be refused (they start the fuzzer where a reader
+// once broke): TOML nested far beyond the bound (toml_deep_*), which overflowed the stack.
+bool refused_seed(const fs::path& p) {
+  return p.filename().string().rfind("toml_deep_", 0) == 0;
+}
+
 // Runs every input of `kind` (corpus or regressions); returns how many were read.
 int run_inputs(const std::string& kind, int* accepted) {
   int count = 0;
@@ -67,6 +74,7 @@ int run_inputs(const std::string& kind, int* accepted) {
       fs::copy_file(entry.path(), input);
       try {
         it->second(input);
+        EXPECT_FALSE(refused_seed(entry.path())) << entry.path() << ": accepted";
         ++*accepted;
       } catch (const soilpen::InputError& e) {
         EXPECT_EQ(e.file(), input.string()) << entry.path() << ": " << e.what();
@@ -81,10 +89,14 @@ int run_inputs(const std::string& kind, int* accepted) {
 }
 
 TEST(FuzzCorpus, SeedsReadCleanly) {
-  int accepted = 0;
+  int accepted = 0, refused = 0;
   const int n = run_inputs("corpus", &accepted);
+  for (const auto& dir : fs::directory_iterator(kFuzz / "corpus"))
+    for (const auto& entry : fs::directory_iterator(dir.path()))
+      refused += refused_seed(entry.path());
   EXPECT_GE(n, 6);
-  EXPECT_EQ(accepted, n) << "every seed is a valid input";
+  EXPECT_GE(refused, 20) << "the deep-nesting seeds of the five TOML targets";
+  EXPECT_EQ(accepted, n - refused) << "every other seed is a valid input";
 }
 
 // Every libFuzzer target (fuzz/fuzz_*.cpp) has its reader here and a non-empty seed corpus,
