@@ -65,7 +65,9 @@ CsvTable read_csv(const fs::path& path, const std::vector<std::string>& required
 
   int header_line = 0;
   int line_number = 0;
-  std::size_t pos = 0;
+  // A UTF-8 byte-order mark (Excel's "CSV UTF-8" writes one) is not part of the first cell.
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  std::size_t pos = std::string_view(text).starts_with(kBom) ? kBom.size() : 0;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
