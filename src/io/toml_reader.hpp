@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -84,8 +85,16 @@ class TableReader {
     } else {
       fail(line_of(node), name, fmt::format("{}, got {}", expected, type_name(node)));
     }
-    if (!std::isfinite(value) || !ok(value) || !std::isfinite(value * scale)) {
+    if (!std::isfinite(value) || !ok(value)) {
       fail(line_of(node), name, fmt::format("{}, got {}", expected, value));
+    }
+    // A value the unit conversion overflows: the bound is in the file's units.
+    if (!std::isfinite(value * scale)) {
+      fail(line_of(node), name,
+           fmt::format("{}, of magnitude at most {:.6g} in the file's units (x {:g} to SI must "
+                       "stay finite), got {}",
+                       expected, std::numeric_limits<double>::max() / std::abs(scale), scale,
+                       value));
     }
     return value * scale;
   }

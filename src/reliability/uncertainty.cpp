@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "soilpen/errors.hpp"
 #include "soilpen/flight/table.hpp"
@@ -64,37 +65,68 @@ void lognormal_parameters(double m, double s, double& lambda, double& zeta) {
 
 }  // namespace
 
+// Each reason starts with the parameter it is about (the reader names that key).
 const char* Distribution::invalid_reason() const {
+  // Moments: a variance (sd^2) and means up to 1e150 stay finite in every formula here.
+  constexpr double kMaxMoment = 1e150;
+  auto moment = [](double x) { return finite(x) && std::abs(x) <= kMaxMoment; };
   switch (kind) {
     case DistributionKind::normal:
-      if (!finite(mean)) return "mean must be finite";
-      if (!(finite(sd) && sd > 0)) return "sd must be > 0";
-      return nullptr;
-    case DistributionKind::lognormal:
-      if (!(finite(mean) && mean > 0)) return "mean must be > 0";
-      if (!(finite(sd) && sd > 0)) return "sd must be > 0";
-      return nullptr;
+      if (!moment(mean)) return "mean must be finite, |mean| <= 1e150";
+      if (!(moment(sd) && sd > 0)) return "sd must be > 0 and <= 1e150 (a finite variance)";
+      break;
+    case DistributionKind::lognormal: {
+      if (!(moment(mean) && mean > 0)) return "mean must be > 0 and <= 1e150";
+      if (!(moment(sd) && sd > 0)) return "sd must be > 0 and <= 1e150 (a finite variance)";
+      break;
+    }
     case DistributionKind::uniform:
-      if (!(finite(lower) && finite(upper))) return "bounds must be finite";
-      if (!(lower < upper)) return "lower must be < upper";
-      return nullptr;
+      if (!moment(lower)) return "lower must be finite, |lower| <= 1e150";
+      if (!moment(upper)) return "upper must be finite, |upper| <= 1e150";
+      if (!(lower < upper)) return "upper must be > lower";
+      break;
     case DistributionKind::truncated_normal:
-      if (!finite(mean)) return "mean must be finite";
-      if (!(finite(sd) && sd > 0)) return "sd must be > 0";
-      if (!(finite(lower) && finite(upper))) return "bounds must be finite";
-      if (!(lower < upper)) return "lower must be < upper";
+      if (!moment(mean)) return "mean must be finite, |mean| <= 1e150";
+      if (!(moment(sd) && sd > 0)) return "sd must be > 0 and <= 1e150 (a finite variance)";
+      if (!moment(lower)) return "lower must be finite, |lower| <= 1e150";
+      if (!moment(upper)) return "upper must be finite, |upper| <= 1e150";
+      if (!(lower < upper)) return "upper must be > lower";
       // Both cut points more than 37 sd out on one side leave no representable mass.
       if (gsl_cdf_ugaussian_P((upper - mean) / sd) - gsl_cdf_ugaussian_P((lower - mean) / sd) <=
               0 &&
           gsl_cdf_ugaussian_Q((lower - mean) / sd) - gsl_cdf_ugaussian_Q((upper - mean) / sd) <= 0)
-        return "[lower, upper] must hold probability of the parent normal";
-      return nullptr;
+        return "lower and upper must hold probability of the parent normal";
+      break;
     case DistributionKind::weibull:
-      if (!(finite(scale) && scale > 0)) return "scale must be > 0";
-      if (!(finite(shape) && shape > 0)) return "shape must be > 0";
-      return nullptr;
+      if (!(moment(scale) && scale > 0)) return "scale must be > 0 and <= 1e150";
+      // Shape k in [0.1, 1e4]: the moments scale^n Gamma(1 + n/k) are finite (k > 0.012 for
+      // the variance), and x = scale (-ln(1 - p))^(1/k) neither overflows nor underflows to 0
+      // over the sampled range |u| <= 9 (k >= 0.1: factors 2e16 and 1e-190) nor collapses
+      // to a point (k <= 1e4: a relative spread of 1e-3).
+      if (!(finite(shape) && shape >= 0.1 && shape <= 1e4))
+        return "shape must be in [0.1, 1e4] (finite moments, a transform accurate to |u| = 9)";
+      break;
+    default:
+      return "distribution unknown";
   }
-  return "unknown distribution";
+  // The transform over the sampled range: Philox normals reach |u| = 8.3 (uniforms of
+  // 2^-54); at |u| = 9 the values must be finite, distinct (the spread resolved at the
+  // median's precision) and, for the positive distributions, > 0.
+  const double lo = from_standard_normal(-9), hi = from_standard_normal(9);
+  const bool positive = kind == DistributionKind::lognormal || kind == DistributionKind::weibull;
+  const char* spread = kind == DistributionKind::uniform   ? "upper"
+                       : kind == DistributionKind::weibull ? "shape"
+                                                           : "sd";
+  if (!(finite(lo) && finite(hi) && lo < hi && (!positive || lo > 0))) {
+    if (std::string_view(spread) == "upper")
+      return "upper must differ from lower at their precision";
+    if (std::string_view(spread) == "shape")
+      return "shape and scale must give finite, positive quantiles at |u| = 9";
+    return kind == DistributionKind::lognormal
+               ? "sd must be small enough against mean for finite, positive quantiles at |u| = 9"
+               : "sd must be resolvable at the precision of mean (quantiles at |u| = 9 distinct)";
+  }
+  return nullptr;
 }
 
 double Distribution::quantile(double p) const {
@@ -359,8 +391,13 @@ UncertaintySpec read_uncertainty_spec(const fs::path& path) {
     }
     if (has("scale")) d.scale = r.number(*t, prefix, "scale");
     if (has("shape")) d.shape = r.number(*t, prefix, "shape");
-    if (const char* why = d.invalid_reason())
-      r.fail(line_of(*t), "input." + name, std::string("valid parameters (") + why + ")");
+    if (const char* why = d.invalid_reason()) {
+      // The reason starts with the key it is about.
+      const std::string reason(why), key = reason.substr(0, reason.find(' '));
+      const int line = has(key.c_str()) ? r.line(*t, key.c_str()) : line_of(*t);
+      r.fail(line, has(key.c_str()) ? prefix + key : "input." + name,
+             fmt::format("valid {} parameters ({})", kind, reason));
+    }
     spec.inputs.push_back({*input_name, d});
   }
   std::sort(spec.inputs.begin(), spec.inputs.end(),
