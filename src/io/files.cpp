@@ -171,7 +171,7 @@ std::optional<std::string> read_regular_file(const fs::path& path, std::uintmax_
   const std::string name = path.string();
   struct stat st {};
   if (::lstat(name.c_str(), &st) != 0) {
-    if (errno == ENOENT) return std::nullopt;
+    if (errno == ENOENT || errno == ENOTDIR) return std::nullopt;  // nothing there
     throw InputError(name, 0, "", "a readable regular file");
   }
   if (S_ISLNK(st.st_mode)) throw InputError(name, 0, "", "a regular file, not a symbolic link");

@@ -34,7 +34,8 @@ json run_json(std::vector<std::string> args) {
 
 /// The numbers of a run, without what legitimately differs (threads, resume bookkeeping).
 json numbers(json j) {
-  for (const char* k : {"threads", "model_calls", "resumed_from"}) j.erase(k);
+  for (const char* k : {"threads", "model_calls", "resumed_from", "checkpoint_warnings"})
+    j.erase(k);
   return j;
 }
 

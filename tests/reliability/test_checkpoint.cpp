@@ -69,9 +69,13 @@ json read(const fs::path& f) {
 void edit_resealed(const fs::path& f, const std::function<void(json&)>& edit) {
   json j = read(f);
   edit(j);
-  const json content = {
-      {"format", j["format"]}, {"identity", j["identity"]}, {"state", j["state"]}};
-  j["content_sha256"] = sha256_hex(content.dump());
+  // Resealed only when the edit left every part (an erased key stays erased).
+  if (j.contains("format") && j.contains("identity") && j.contains("state") &&
+      j.contains("content_sha256")) {
+    const json content = {
+        {"format", j["format"]}, {"identity", j["identity"]}, {"state", j["state"]}};
+    j["content_sha256"] = sha256_hex(content.dump());
+  }
   test::spit(f, j.dump(1));
 }
 
@@ -83,8 +87,9 @@ void expect_input_error(const std::function<void()>& call, const fs::path& file,
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), file.string());
     EXPECT_EQ(e.key(), key) << e.what();
-    if (!fragment.empty())
+    if (!fragment.empty()) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
   }
 }
 
@@ -116,10 +121,11 @@ TEST(Checkpoint, AnotherRunStartsOverWithAWarningOrIsRefusedWhenStrict) {
   };
   const std::vector<Case> cases = {
       {"imitator_sha256",
-       [](CheckpointOptions& c, MonteCarloOptions&) { c.identity[1].second = "B"; }},
-      {"spec_sha256", [](CheckpointOptions& c, MonteCarloOptions&) { c.identity[0].second = "A"; }},
+       [](CheckpointOptions& c, MonteCarloOptions&) { c.identity[1].second += "-changed"; }},
+      {"spec_sha256",
+       [](CheckpointOptions& c, MonteCarloOptions&) { c.identity[0].second += "-changed"; }},
       {"program",
-       [](CheckpointOptions& c, MonteCarloOptions&) { c.identity[2].second = "rebuilt"; }},
+       [](CheckpointOptions& c, MonteCarloOptions&) { c.identity[2].second += "-rebuilt"; }},
       {"soil_sha256", [](CheckpointOptions& c,
                          MonteCarloOptions&) { c.identity.emplace_back("soil_sha256", "s"); }},
       {"seed", [](CheckpointOptions&, MonteCarloOptions& o) { o.seed = 12; }},
@@ -144,9 +150,10 @@ TEST(Checkpoint, AnotherRunStartsOverWithAWarningOrIsRefusedWhenStrict) {
     EXPECT_NE(warnings[0].find(k.what), std::string::npos) << warnings[0];
     EXPECT_NE(warnings[0].find(c.file.string()), std::string::npos) << warnings[0];
     EXPECT_EQ(r.model_calls, 192u) << "started over";
-    if (std::string(k.what) != "seed" && std::string(k.what) != "batch" &&
-        std::string(k.what) != "confidence")
+    const std::string what = k.what;
+    if (what != "seed" && what != "batch" && what != "confidence") {
       EXPECT_EQ(r.state.failures, fresh.state.failures);
+    }
   }
 }
 
