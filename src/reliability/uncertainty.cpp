@@ -101,18 +101,19 @@ const char* Distribution::invalid_reason() const {
       if (!(moment(scale) && scale > 0)) return "scale must be > 0 and <= 1e150";
       // Shape k in [0.1, 1e4]: the moments scale^n Gamma(1 + n/k) are finite (k > 0.012 for
       // the variance), and x = scale (-ln(1 - p))^(1/k) neither overflows nor underflows to 0
-      // over the sampled range |u| <= 9 (k >= 0.1: factors 2e16 and 1e-190) nor collapses
+      // over the sampled range |u| <= 8 (k >= 0.1: factors 4e15 and 8e-154) nor collapses
       // to a point (k <= 1e4: a relative spread of 1e-3).
       if (!(finite(shape) && shape >= 0.1 && shape <= 1e4))
-        return "shape must be in [0.1, 1e4] (finite moments, a transform accurate to |u| = 9)";
+        return "shape must be in [0.1, 1e4] (finite moments, a transform accurate to |u| = 8)";
       break;
     default:
       return "distribution unknown";
   }
   // The transform over the sampled range: Philox normals reach |u| = 8.3 (uniforms of
-  // 2^-54); at |u| = 9 the values must be finite, distinct (the spread resolved at the
-  // median's precision) and, for the positive distributions, > 0.
-  const double lo = from_standard_normal(-9), hi = from_standard_normal(9);
+  // 2^-54); at |u| = 8 the values must be finite, distinct (the spread resolved at the
+  // median's precision) and, for the positive distributions, > 0. (Not 9: Phi(9) rounds to
+  // 1, where the truncated normal's transform returns its upper bound whatever sd is.)
+  const double lo = from_standard_normal(-8), hi = from_standard_normal(8);
   const bool positive = kind == DistributionKind::lognormal || kind == DistributionKind::weibull;
   const char* spread = kind == DistributionKind::uniform   ? "upper"
                        : kind == DistributionKind::weibull ? "shape"
@@ -121,10 +122,10 @@ const char* Distribution::invalid_reason() const {
     if (std::string_view(spread) == "upper")
       return "upper must differ from lower at their precision";
     if (std::string_view(spread) == "shape")
-      return "shape and scale must give finite, positive quantiles at |u| = 9";
+      return "shape and scale must give finite, positive quantiles at |u| = 8";
     return kind == DistributionKind::lognormal
-               ? "sd must be small enough against mean for finite, positive quantiles at |u| = 9"
-               : "sd must be resolvable at the precision of mean (quantiles at |u| = 9 distinct)";
+               ? "sd must be small enough against mean for finite, positive quantiles at |u| = 8"
+               : "sd must be resolvable at the precision of mean (quantiles at |u| = 8 distinct)";
   }
   return nullptr;
 }

@@ -1,7 +1,7 @@
 // The uncertainty spec's distributions are checked when the spec is read, not after a run:
 // parameters whose moments are not finite (a standard deviation of 1e308, a Weibull shape of
 // 1e-3), or for which the transform x(u) = F^-1(Phi(u)) is not accurate over the sampled
-// range |u| <= 9 (overflow, underflow to 0, a spread lost at the mean's precision) are an
+// range |u| <= 8 (overflow, underflow to 0, a spread lost at the mean's precision) are an
 // InputError naming the file, the line and the key. Parameters well inside the ranges read,
 // and their transforms round-trip.
 #include <gtest/gtest.h>
@@ -31,8 +31,12 @@ struct Case {
 // that it reads from a temporary folder.
 std::string edited(const std::string& from, const std::string& to) {
   std::string text = test::slurp(kDefaultSpec);
-  text = test::replace(text, "\"../", "\"" + (kDefaultSpec.parent_path() / "..").string() + "/");
-  text = test::replace(text, "\"../", "\"" + (kDefaultSpec.parent_path() / "..").string() + "/");
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on `"..." + std::string`.
+  std::string data = "\"";
+  data += (kDefaultSpec.parent_path() / "..").string();
+  data += '/';
+  text = test::replace(text, "\"../", data);
+  text = test::replace(text, "\"../", data);
   return test::replace(text, from, to);
 }
 
@@ -46,10 +50,10 @@ TEST(UncertaintySpecRanges, OutOfRangeParametersNameFileLineAndKey) {
       {"shape = 24.0", "shape = 0.05", "input.cap_yield_stress_MPa.shape", "[0.1, 1e4]"},
       {"shape = 24.0", "shape = 1e6", "input.cap_yield_stress_MPa.shape", "[0.1, 1e4]"},
       {"scale = 244.0", "scale = 1e300", "input.cap_yield_stress_MPa.scale", "1e150"},
-      // x = scale (1e-19)^10 at u = -9 underflows to 0.
-      {"scale = 244.0\nshape = 24.0", "scale = 1e-150\nshape = 0.1",
-       "input.cap_yield_stress_MPa.shape", "|u| = 9"},
-      // A coefficient of variation of 1e150: exp(lambda - 9 zeta) underflows to 0.
+      // x = scale (6e-16)^10 at u = -8 underflows to 0.
+      {"scale = 244.0\nshape = 24.0", "scale = 1e-200\nshape = 0.1",
+       "input.cap_yield_stress_MPa.shape", "|u| = 8"},
+      // A coefficient of variation of 1e150: exp(lambda - 8 zeta) underflows to 0.
       {"mean = 1.0\nsd = 0.10", "mean = 1e-200\nsd = 1e-50", "input.law_inertial_scale.sd",
        "small enough"},
       {"lower = 0.3\nupper = 0.5", "lower = -1e308\nupper = 1e308", "input.friction_soil.lower",
