@@ -111,7 +111,9 @@ void DesignPointSearchOptions::validate() const {
                "a finite radius > 0 in u", max_radius);
 }
 
-bool DesignPointSearchOptions::valid() const { return valid_options(*this); }
+bool DesignPointSearchOptions::valid() const {
+  return valid_options(*this);
+}
 
 DesignPointSearch search_design_point(int d, const LimitStateFunction& g,
                                       const Evaluator& evaluator, const FormResult& local,

@@ -26,7 +26,9 @@ void EvidenceOptions::validate() const {
                prior_weight);
 }
 
-bool EvidenceOptions::valid() const { return valid_options(*this); }
+bool EvidenceOptions::valid() const {
+  return valid_options(*this);
+}
 
 EvidenceResult combine_evidence(double model_p_failure, const EvidenceOptions& o) {
   o.validate();

@@ -26,7 +26,9 @@ void FormOptions::validate() const {
   check_option(tolerance_g > 0, "FormOptions.tolerance_g", "> 0", tolerance_g);
 }
 
-bool FormOptions::valid() const { return valid_options(*this); }
+bool FormOptions::valid() const {
+  return valid_options(*this);
+}
 
 FormResult form(int d, const LimitStateFunction& g, const Evaluator& evaluator,
                 const FormOptions& options) {

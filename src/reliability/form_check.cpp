@@ -27,7 +27,9 @@ void FormCheckOptions::validate() const {
                floor);
 }
 
-bool FormCheckOptions::valid() const { return valid_options(*this); }
+bool FormCheckOptions::valid() const {
+  return valid_options(*this);
+}
 
 FormCheck check_form(int d, const LimitStateFunction& g, const Evaluator& evaluator,
                      const FormResult& result, const FormCheckOptions& options) {

@@ -23,7 +23,9 @@ void ImportanceOptions::validate() const {
                "a finite CoV >= 0 (0: none)", target_cov);
 }
 
-bool ImportanceOptions::valid() const { return valid_options(*this); }
+bool ImportanceOptions::valid() const {
+  return valid_options(*this);
+}
 
 ImportanceResult importance_sampling(int d, const LimitStateFunction& g, const Evaluator& evaluator,
                                      std::span<const double> centre,

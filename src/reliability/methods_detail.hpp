@@ -2,9 +2,8 @@
 // the Philox streams of the methods, one point's evaluation, and small numerics.
 #pragma once
 
-#include <gsl/gsl_cdf.h>
-
 #include <fmt/format.h>
+#include <gsl/gsl_cdf.h>
 
 #include <cmath>
 #include <cstdint>
@@ -34,7 +33,8 @@ enum : std::uint32_t {
 /// value" unless ok (the validate() of every options struct).
 template <class T>
 void check_option(bool ok, std::string_view where, std::string_view expected, const T& value) {
-  if (!ok) throw std::invalid_argument(fmt::format("{}: expected {}, got {}", where, expected, value));
+  if (!ok)
+    throw std::invalid_argument(fmt::format("{}: expected {}, got {}", where, expected, value));
 }
 
 /// valid() of an options struct: validate() without the reason.

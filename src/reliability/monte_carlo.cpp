@@ -24,7 +24,9 @@ void MonteCarloOptions::validate() const {
                "a probability in (0, 1)", confidence);
 }
 
-bool MonteCarloOptions::valid() const { return valid_options(*this); }
+bool MonteCarloOptions::valid() const {
+  return valid_options(*this);
+}
 
 void clopper_pearson(std::uint64_t k, std::uint64_t n, double confidence, double& low,
                      double& high) {

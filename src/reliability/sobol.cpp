@@ -21,7 +21,9 @@ void SobolOptions::validate() const {
   check_option(samples >= 2, "SobolOptions.samples", "N >= 2", samples);
 }
 
-bool SobolOptions::valid() const { return valid_options(*this); }
+bool SobolOptions::valid() const {
+  return valid_options(*this);
+}
 
 SobolResult sobol_indices(int d, const LimitStateFunction& g, const Evaluator& evaluator,
                           const SobolOptions& options, const ProgressFunction& progress) {

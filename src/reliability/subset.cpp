@@ -22,8 +22,7 @@ void SubsetOptions::validate() const {
   const double length = 1 / p0;
   check_option(std::abs(length - std::round(length)) < 1e-9, "SubsetOptions.p0",
                "1/p0 an integer (the chain length)", p0);
-  check_option(samples_per_level > 1, "SubsetOptions.samples_per_level", "> 1",
-               samples_per_level);
+  check_option(samples_per_level > 1, "SubsetOptions.samples_per_level", "> 1", samples_per_level);
   const double chains = static_cast<double>(samples_per_level) * p0;
   check_option(chains >= 1 && std::abs(chains - std::round(chains)) < 1e-9,
                "SubsetOptions.samples_per_level",
@@ -33,7 +32,9 @@ void SubsetOptions::validate() const {
                proposal_width);
 }
 
-bool SubsetOptions::valid() const { return valid_options(*this); }
+bool SubsetOptions::valid() const {
+  return valid_options(*this);
+}
 
 SubsetResult subset_simulation(int d, const LimitStateFunction& g, const Evaluator& evaluator,
                                const SubsetOptions& options, const ProgressFunction& progress) {
