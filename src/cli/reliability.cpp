@@ -25,6 +25,7 @@
 
 #include "common.hpp"
 #include "soilpen/io/io.hpp"
+#include "soilpen/reliability/checkpoint.hpp"
 #include "soilpen/reliability/reliability.hpp"
 #include "soilpen/reliability/uncertainty.hpp"
 
@@ -35,7 +36,6 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-constexpr const char* kCheckpointFormat = "soilpen-reliability-checkpoint-1";
 
 /// True when started by mpirun/mpiexec (OpenMPI, MPICH/PMI or PMIx environments).
 bool launched_by_mpi() {
@@ -116,61 +116,6 @@ json failures_json(const CapLimitState& g, const std::vector<SolverFailure>& fai
   return list;
 }
 
-std::vector<SolverFailure> failures_from_json(const json& list) {
-  std::vector<SolverFailure> out;
-  for (const json& f : list)
-    out.push_back({f.at("index").get<std::uint64_t>(), f.at("u").get<std::vector<double>>(),
-                   f.at("message").get<std::string>()});
-  return out;
-}
-
-json failures_to_checkpoint(const std::vector<SolverFailure>& failures) {
-  json list = json::array();
-  for (const SolverFailure& f : failures)
-    list.push_back({{"index", f.index}, {"u", f.u}, {"message", f.message}});
-  return list;
-}
-
-/// The checkpoint: what the run is (so that a different run cannot resume it) and its state.
-struct Checkpoint {
-  std::string file;
-  json identity;
-  std::optional<json> saved;  ///< the saved state, when resuming
-};
-
-Checkpoint open_checkpoint(const std::string& file, const json& identity) {
-  Checkpoint c{file, identity, std::nullopt};
-  if (file.empty()) return c;
-  std::error_code ec;
-  if (!fs::exists(file, ec)) return c;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, 0, "", "a readable checkpoint file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(file, 0, "",
-                     std::string("a checkpoint written by soilpen (") + e.what() + ")");
-  }
-  if (!j.is_object() || j.value("format", "") != kCheckpointFormat || !j.contains("state"))
-    throw InputError(file, 0, "format", std::string("a checkpoint of format ") + kCheckpointFormat);
-  for (const auto& [key, value] : identity.items())
-    if (!j.contains(key) || j[key] != value)
-      throw InputError(
-          file, 0, key,
-          fmt::format("the same {} as this run ({}), to resume it", key, value.dump()));
-  c.saved = j["state"];
-  return c;
-}
-
-void save_checkpoint(const Checkpoint& c, const json& state) {
-  if (c.file.empty()) return;
-  json j = {{"format", kCheckpointFormat}};
-  for (const auto& [key, value] : c.identity.items()) j[key] = value;
-  j["state"] = state;
-  write_file_atomically(c.file, j.dump(1) + "\n");
-}
-
 /// The estimate's keys, in the order every sampling method records them.
 void put_estimate(json& j, double p_failure, double ci_low, double ci_high, double confidence,
                   double cov) {
@@ -182,52 +127,27 @@ void put_estimate(json& j, double p_failure, double ci_low, double ci_high, doub
   j["cov"] = number_or_null(cov);
 }
 
-// A sampling method's state in a checkpoint, and back.
-json to_checkpoint(const MonteCarloState& s) {
-  return {{"samples", s.samples},
-          {"failures", s.failures},
-          {"solver_failures", failures_to_checkpoint(s.solver_failures)}};
+/// The checkpoint of a sampling run (checkpoint.hpp): no file on the ranks that do not write.
+CheckpointOptions checkpoint_options(const ReliabilityArgs& args, const UncertaintySpec& spec,
+                                     bool root) {
+  CheckpointOptions c;
+  if (args.checkpoint.empty() || !root) return c;
+  c.file = args.checkpoint;
+  c.strict = args.checkpoint_strict;
+  c.identity = spec_identity(spec);
+  // Importance sampling is centred on the design point, which --local-form changes.
+  if (args.method == "is") c.identity.emplace_back("local_form", args.local_form ? "1" : "0");
+  c.inputs = {spec.file, spec.soil_file, spec.imitator_file};
+  return c;
 }
 
-json to_checkpoint(const ImportanceState& s) {
-  return {{"samples", s.samples},
-          {"hits", s.hits},
-          {"sum_w", s.sum_w},
-          {"sum_w2", s.sum_w2},
-          {"solver_failures", failures_to_checkpoint(s.solver_failures)}};
-}
-
-void from_checkpoint(const json& s, MonteCarloState& state) {
-  state =
-      MonteCarloState{s.at("samples").get<std::uint64_t>(), s.at("failures").get<std::uint64_t>(),
-                      failures_from_json(s.at("solver_failures"))};
-}
-
-void from_checkpoint(const json& s, ImportanceState& state) {
-  state = ImportanceState{s.at("samples").get<std::uint64_t>(), s.at("hits").get<std::uint64_t>(),
-                          s.at("sum_w").get<double>(), s.at("sum_w2").get<double>(),
-                          failures_from_json(s.at("solver_failures"))};
-}
-
-/// A sampling run's checkpoint: the state to resume from, when one was saved, and the
-/// callback that saves the state after each batch. Only the root rank reads and writes it.
+/// What the checkpoint said, on stderr and in the report; the samples it was resumed from.
 template <class State>
-struct Resumable {
-  std::optional<State> resume;
-  std::function<void(const State&)> on_batch;
-  const State* start() const { return resume ? &*resume : nullptr; }
-  std::uint64_t resumed_from() const { return resume ? resume->samples : 0; }
-};
-
-template <class State>
-Resumable<State> open_resumable(const std::string& file, const json& identity, bool root) {
-  const Checkpoint cp = open_checkpoint(root ? file : "", identity);
-  Resumable<State> r;
-  if (cp.saved) from_checkpoint(*cp.saved, r.resume.emplace());
-  r.on_batch = [cp, root](const State& s) {
-    if (root) save_checkpoint(cp, to_checkpoint(s));
-  };
-  return r;
+std::uint64_t report_checkpoint(const Resume<State>& cp, std::uint64_t asked, json& j) {
+  for (const std::string& w : cp.warnings) std::cerr << "soilpen: warning: " << w << "\n";
+  j["checkpoint_warnings"] = cp.warnings;
+  if (cp.holds_more_than_asked) j["samples_requested"] = asked;
+  return cp.state ? cp.state->samples : 0;
 }
 
 void print_text(const json& j, std::ostream& out) {
@@ -256,7 +176,7 @@ void print_text(const json& j, std::ostream& out) {
 }
 
 /// What every method's run shares: the options, the spec and its limit state, where the
-/// limit state is evaluated, and the identity a checkpoint must match.
+/// limit state is evaluated, and the checkpoint of a sampling run.
 struct MethodRun {
   const ReliabilityArgs& args;
   const UncertaintySpec& spec;
@@ -264,7 +184,7 @@ struct MethodRun {
   const LimitStateFunction& g;
   Evaluator& evaluator;
   const ProgressFunction& progress;
-  const json& identity;
+  const CheckpointOptions& checkpoint;
   bool root = true;
   int d = 0;
 };
@@ -302,16 +222,17 @@ double run_mc(const MethodRun& r, json& j) {
   // With a target CoV and no limit: up to 1e6 samples.
   o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 1000000 : 10000;
   o.target_cov = args.target_cov;
-  const auto cp = open_resumable<MonteCarloState>(args.checkpoint, r.identity, r.root);
-  const MonteCarloResult m =
-      crude_monte_carlo(r.d, r.g, r.evaluator, o, cp.start(), cp.on_batch, r.progress);
+  const auto cp = load_checkpoint(r.checkpoint, o, r.d);
+  const auto save = [&](const MonteCarloState& s) { save_checkpoint(r.checkpoint, o, r.d, s); };
+  const MonteCarloResult m = crude_monte_carlo(r.d, r.g, r.evaluator, o,
+                                               cp.state ? &*cp.state : nullptr, save, r.progress);
   put_estimate(j, m.p_failure, m.ci_low, m.ci_high, o.confidence, m.cov);
   j["samples"] = m.state.samples;
   j["failures"] = m.state.failures;
   j["target_cov"] = args.target_cov;
   j["reached_target_cov"] = m.reached_target_cov;
   j["model_calls"] = m.model_calls;
-  j["resumed_from"] = cp.resumed_from();
+  j["resumed_from"] = r.checkpoint.file.empty() ? 0 : report_checkpoint(cp, o.max_samples, j);
   j["solver_failure_count"] = m.state.solver_failures.size();
   j["solver_failures"] = failures_json(r.model, m.state.solver_failures);
   return m.p_failure;
@@ -453,16 +374,20 @@ double run_form_or_is(const MethodRun& r, json& j) {
     o.seed = args.seed;
     o.max_samples = args.samples ? args.samples : args.target_cov > 0 ? 100000 : 2000;
     o.target_cov = args.target_cov;
-    const auto cp = open_resumable<ImportanceState>(args.checkpoint, r.identity, r.root);
-    const ImportanceResult s = importance_sampling(r.d, r.g, r.evaluator, f.design_point, o,
-                                                   cp.start(), cp.on_batch, r.progress);
+    const auto cp = load_checkpoint(r.checkpoint, o, r.d, f.design_point);
+    const auto save = [&](const ImportanceState& s) {
+      save_checkpoint(r.checkpoint, o, r.d, f.design_point, s);
+    };
+    const ImportanceResult s =
+        importance_sampling(r.d, r.g, r.evaluator, f.design_point, o,
+                            cp.state ? &*cp.state : nullptr, save, r.progress);
     p_failure = s.p_failure;
     put_estimate(j, s.p_failure, s.ci_low, s.ci_high, 0.95, s.cov);
     j["samples"] = s.state.samples;
     j["hits"] = s.state.hits;
     j["target_cov"] = args.target_cov;
     j["reached_target_cov"] = s.reached_target_cov;
-    j["resumed_from"] = cp.resumed_from();
+    j["resumed_from"] = r.checkpoint.file.empty() ? 0 : report_checkpoint(cp, o.max_samples, j);
     calls += s.model_calls;
     failures = s.state.solver_failures;
   }
@@ -579,14 +504,8 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
   j["method"] = method;
   j["spec"] = spec_file;
   j["spec_name"] = spec.name;
-  json identity = {{"method", method},
-                   {"spec_sha256", sha256_file(spec_file)},
-                   {"seed", args.seed},
-                   {"dimension", d}};
-  // Importance sampling is centred on the design point, which --local-form changes.
-  if (method == "is") identity["local_form"] = args.local_form;
-
-  const MethodRun run{args, spec, model, g, *evaluator, progress, identity, root, d};
+  const CheckpointOptions checkpoint = checkpoint_options(args, spec, root);
+  const MethodRun run{args, spec, model, g, *evaluator, progress, checkpoint, root, d};
   const double p_failure = method == "mc"                       ? run_mc(run, j)
                            : method == "form" || method == "is" ? run_form_or_is(run, j)
                            : method == "subset"                 ? run_subset(run, j)
@@ -645,6 +564,8 @@ void add_reliability(CLI::App& app, const Invocation& invocation) {
   sub->add_option("--checkpoint", a.checkpoint,
                   "mc/is: save the tallies here after each batch; resume from it")
       ->type_name("FILE");
+  sub->add_flag("--checkpoint-strict", a.checkpoint_strict,
+                "mc/is: refuse (exit 2) a checkpoint of another run instead of starting over");
   add_format_option(*sub, a.format, {"text", "json"});
   sub->callback([args, &invocation] { run_reliability(*args, invocation.out); });
 }
