@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <ostream>
@@ -93,6 +94,28 @@ void check_output_file(const std::string& option, const std::string& out_file) {
     bad_option(option, "a file in an existing folder",
                fmt::format("'{}' (no folder '{}')", out_file, folder.string()));
   }
+}
+
+void refuse_overwriting_inputs(const std::vector<NamedFile>& outputs,
+                               const std::vector<NamedFile>& inputs) {
+  for (const NamedFile& output : outputs) {
+    if (output.path.empty()) continue;
+    for (const NamedFile& input : inputs) {
+      if (input.path.empty() || !same_file(output.path, input.path)) continue;
+      bad_option(output.option, "a file that is not an input of the run",
+                 fmt::format("'{}', the same file as {} '{}' (it would be overwritten)",
+                             output.path, input.option, input.path));
+    }
+  }
+}
+
+const char* const kDefaultFitsDirHelp =
+    "fits/ in the working folder, or beside the data folder when SOILPEN_DATA_DIR is set";
+
+std::string default_fits_dir() {
+  const char* env = std::getenv("SOILPEN_DATA_DIR");
+  if (env != nullptr && *env != '\0') return (std::filesystem::path(env) / ".." / "fits").string();
+  return "fits";
 }
 
 std::string default_soil_file() {

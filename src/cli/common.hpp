@@ -59,6 +59,26 @@ nlohmann::ordered_json input_json(const std::string& path);
 /// throws std::invalid_argument naming `option` otherwise.
 void check_output_file(const std::string& option, const std::string& out_file);
 
+/// A file a run reads or writes, with the option that named it (for messages); an empty
+/// path is none.
+struct NamedFile {
+  std::string option;
+  std::string path;
+};
+
+/// Refuses an output that is the same file as an input of the run (same_file: through links,
+/// hard links and any spelling of the path), which writing would overwrite: throws
+/// std::invalid_argument (exit 2) naming both. Call it before any long computation.
+void refuse_overwriting_inputs(const std::vector<NamedFile>& outputs,
+                               const std::vector<NamedFile>& inputs);
+
+/// The folder of the fit records written by default: fits/ in the working folder, or, when
+/// SOILPEN_DATA_DIR is set, the fits/ folder beside that data folder (<data>/../fits, as in
+/// the project's tree).
+std::string default_fits_dir();
+/// How --help names default_fits_dir().
+extern const char* const kDefaultFitsDirHelp;
+
 /// The default soil, default_data_dir()/soils/dry_loose_sand.toml.
 std::string default_soil_file();
 /// The default imitator, default_data_dir()/imitators/trainer.toml.

@@ -268,6 +268,12 @@ void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
 
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const std::string imitator_file = imitator_file_or_default(args.imitator_file);
+  std::vector<NamedFile> inputs{{"--data", args.data_file},
+                                {"--design", args.design_file},
+                                {"--soil", soil_file},
+                                {"--imitator", imitator_file}};
+  for (const std::string& file : args.history_files) inputs.push_back({"--history", file});
+  refuse_overwriting_inputs({{"--plot", args.plot_file}}, inputs);
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
   // The rigid nose: the depth-dependent extensions act on the nose surface (discrepancy.hpp).

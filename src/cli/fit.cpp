@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -29,9 +30,6 @@
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"
-#endif
-#ifndef SOILPEN_SOURCE_DIR
-#define SOILPEN_SOURCE_DIR "."
 #endif
 
 namespace soilpen::cli {
@@ -282,7 +280,7 @@ void print_text(std::ostream& out, const json& record, const Soil& soil, const I
 }  // namespace
 
 std::string default_cap_fit_file() {
-  return SOILPEN_SOURCE_DIR "/fits/cap_trainer.json";
+  return (std::filesystem::path(default_fits_dir()) / "cap_trainer.json").string();
 }
 
 void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
@@ -292,7 +290,11 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
   const std::string out_file = args.out_file.empty() ? default_cap_fit_file() : args.out_file;
   if (args.check_only && !args.out_file.empty())
     bad_option("--out", "no --out with --check (nothing is written)", args.out_file);
-  if (!args.check_only) check_output_file("--out", out_file);
+  if (!args.check_only) {
+    check_output_file("--out", out_file);
+    refuse_overwriting_inputs({{"--out", out_file}},
+                              {{"--soil", soil_file}, {"--imitator", imitator_file}});
+  }
 
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
@@ -400,7 +402,9 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
   add_imitator_option(*sub, a.imitator_file, " with a [cap] table");
   sub->add_option(
          "--out", a.out_file,
-         "Record to write, in an existing folder (default: " + default_cap_fit_file() + ")")
+         std::string("Record to write, in an existing folder (default: <fits>/cap_trainer.json; "
+                     "<fits>: ") +
+             kDefaultFitsDirHelp + ")")
       ->type_name("FILE.json");
   sub->add_option("--seed", a.options.seed,
                   "Seed of the global stage (nlopt::srand); the same seed gives the same fit")
@@ -441,8 +445,8 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
   // The targets named in the help and in the message for a missing one are those registered.
   const std::string targets = join_names(subcommand_names(*fit));
   fit->description(
-      "Fit model constants and write a JSON provenance record to the project's fits/ folder. "
-      "Targets: " +
+      "Fit model constants and write a JSON provenance record (default: in a fits/ folder, "
+      "see --out). Targets: " +
       targets + ".");
   fit->callback([fit, targets] {
     if (!fit->get_subcommands().empty()) return;

@@ -1,7 +1,7 @@
-// `soilpen fit`: fits of model constants, each written as a JSON provenance record to the
-// project's fits/ folder: `fit cap` (the detonator cap's free constants calibrated to the
-// source study's results S1-S6, include/soilpen/fitting/cap_calibration.hpp), and the data fits
-// `fit hydrostat`, `fit penetration` and `fit force` (include/soilpen/fitting/fit.hpp).
+// `soilpen fit`: fits of model constants, each written as a JSON provenance record (by default
+// to a fits/ folder, default_fits_dir()): `fit cap` (the detonator cap's free constants calibrated
+// to the source study's results S1-S6, include/soilpen/fitting/cap_calibration.hpp), and the data
+// fits `fit hydrostat`, `fit penetration` and `fit force` (include/soilpen/fitting/fit.hpp).
 #pragma once
 
 #include <cstdint>
@@ -34,7 +34,7 @@ struct FitCapArgs {
   bool check_only = false;
 };
 
-/// The project's fits/ folder's cap record: SOILPEN_SOURCE_DIR/fits/cap_trainer.json.
+/// The cap record written by default: default_fits_dir()/cap_trainer.json.
 std::string default_cap_fit_file();
 
 /// `soilpen fit cap`: calibrates the cap, writes the record atomically to the output file,
@@ -70,7 +70,7 @@ struct FitDataArgs {
   std::string command_line;
 };
 
-/// fits/<target>_<data file stem>.json under SOILPEN_SOURCE_DIR.
+/// The data fit's record written by default: default_fits_dir()/<target>_<data file stem>.json.
 std::string default_data_fit_file(FitTarget target, const std::string& data_file);
 
 /// `soilpen fit hydrostat|penetration|force`: reads the data, fits through the fitting core,

@@ -28,9 +28,6 @@
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"
 #endif
-#ifndef SOILPEN_SOURCE_DIR
-#define SOILPEN_SOURCE_DIR "."
-#endif
 
 namespace soilpen::cli {
 
@@ -243,8 +240,10 @@ void print_summary(std::ostream& out, const json& record, const LeastSquaresRepo
 }  // namespace
 
 std::string default_data_fit_file(FitTarget target, const std::string& data_file) {
-  return fmt::format("{}/fits/{}_{}.json", SOILPEN_SOURCE_DIR, target_name(target),
-                     std::filesystem::path(data_file).stem().string());
+  return (std::filesystem::path(default_fits_dir()) /
+          fmt::format("{}_{}.json", target_name(target),
+                      std::filesystem::path(data_file).stem().string()))
+      .string();
 }
 
 void run_fit_data(const FitDataArgs& args, std::ostream& out) {
@@ -252,6 +251,12 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
   const std::string out_file =
       args.out_file.empty() ? default_data_fit_file(args.target, args.data_file) : args.out_file;
   check_output_file("--out", out_file);
+  std::vector<NamedFile> inputs{{"--data", args.data_file}};
+  if (args.target != FitTarget::hydrostat) {
+    inputs.push_back({"--soil", soil_file_or_default(args.soil_file)});
+    inputs.push_back({"--imitator", imitator_file_or_default(args.imitator_file)});
+  }
+  refuse_overwriting_inputs({{"--out", out_file}}, inputs);
   LeastSquaresOptions options = fit_options(args);
 
   json record{{"kind", target_name(args.target)},
@@ -411,8 +416,9 @@ void add_fit_data_targets(CLI::App& fit, const Invocation& invocation) {
     FitDataArgs& a = command->args;
     sub->add_option("--data", a.data_file, data_help)->required()->type_name("CSV");
     sub->add_option("--out", a.out_file,
-                    "Record to write, in an existing folder (default: <source>/fits/" +
-                        std::string(name) + "_<data file stem>.json)")
+                    "Record to write, in an existing folder (default: <fits>/" +
+                        std::string(name) + "_<data file stem>.json; <fits>: " +
+                        kDefaultFitsDirHelp + ")")
         ->type_name("FILE.json");
     if (target != FitTarget::hydrostat) {
       add_soil_option(*sub, a.soil_file);

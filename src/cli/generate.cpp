@@ -82,6 +82,8 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
 
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const std::string imitator_file = imitator_file_or_default(args.imitator_file);
+  const std::vector<NamedFile> inputs{{"--soil", soil_file}, {"--imitator", imitator_file}};
+  refuse_overwriting_inputs({{"--out", args.out_file}}, inputs);
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
   const ResistanceLaw law = law_with_overrides(derive_soil_law(soil).law, args.static_Pa,
@@ -112,6 +114,7 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
   if (!data.histories.empty()) std::filesystem::create_directories(args.history_dir);
   for (const ShotHistory& h : data.histories) {
     const std::filesystem::path file = std::filesystem::path(args.history_dir) / (h.shot + ".csv");
+    refuse_overwriting_inputs({{"--history-dir", file.string()}}, inputs);
     write_file_atomically(
         file, shot_history_csv(h, {provenance, effect_line,
                                    fmt::format("noise: {} of the history's peak per point, "

@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -29,6 +30,7 @@
 #include <vector>
 
 #include "soilpen/errors.hpp"
+#include "soilpen/io/io.hpp"
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"
@@ -386,13 +388,22 @@ std::string gnuplot_script(const PlotPage& page, const std::vector<TrajectoryRes
 
 namespace {
 
-/// Runs gnuplot on script_for(temporary output) and renames the output onto the target:
-/// the plot is written whole or not at all.
+/// Runs gnuplot on script_for(temporary output), then writes that output to the target with
+/// write_file_atomically (whole or not at all; a device or a link is written through, not
+/// replaced). The temporary follows its pattern (`<file>.tmp.<pid>` beside the file a link
+/// ends at, so a killed run's is removed by the next write), or sits in the temporary folder
+/// when the target is not a regular file (a device's folder is not writable).
 void write_gnuplot(const PlotTarget& target,
                    const std::function<std::string(const std::string&)>& script_for,
                    std::ostream& log) {
-  const fs::path path(target.file);
-  const fs::path temporary(path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid())));
+  std::error_code ec;
+  const bool stream = written_in_place(target.file);
+  const fs::path landing = stream ? fs::path() : resolve_links(target.file);
+  const std::string pid = std::to_string(static_cast<long>(::getpid()));
+  const fs::path temporary =
+      stream ? fs::temp_directory_path() /
+                   ("soilpen-plot" + fs::path(target.file).extension().string() + ".tmp." + pid)
+             : fs::path(landing.string() + ".tmp." + pid);
   {
     // Created here, so that an unwritable folder is bad input, as for --history.
     std::ofstream probe(temporary, std::ios::binary | std::ios::trunc);
@@ -406,15 +417,19 @@ void write_gnuplot(const PlotTarget& target,
     throw std::runtime_error(fmt::format("gnuplot ({}) failed with {}{}{}", target.gnuplot.string(),
                                          run.describe(), messages.empty() ? "" : ":\n", messages));
   }
-  std::error_code ec;
-  const auto size = fs::file_size(temporary, ec);
-  if (ec || size == 0) {
+  std::string plot;
+  {
+    std::ifstream in(temporary, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    plot = bytes.str();
+  }
+  if (plot.empty()) {
     throw std::runtime_error(
         fmt::format("gnuplot ({}) exited 0 but wrote no plot", target.gnuplot.string()));
   }
-  fs::rename(temporary, path, ec);
-  if (ec) throw InputError(target.file, 0, "", "a writable file");
-  guard.release();
+  fs::remove(temporary, ec);  // before the writer makes its own temporary of the same name
+  write_file_atomically(target.file, plot);
   if (!messages.empty()) log << "soilpen: gnuplot: " << messages << "\n";
 }
 

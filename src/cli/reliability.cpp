@@ -553,6 +553,7 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
       args.spec_file.empty()
           ? (default_data_dir() / "uncertainty" / "trainer_default.toml").string()
           : args.spec_file;
+  refuse_overwriting_inputs({{"--checkpoint", args.checkpoint}}, {{"--spec", spec_file}});
   const UncertaintySpec spec = read_uncertainty_spec(spec_file);
   const CapLimitState model(spec);
   const int d = spec.dimension();

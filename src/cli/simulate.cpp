@@ -278,6 +278,13 @@ void run_simulate(const SimulateArgs& args, std::ostream& out) {
 
 void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string& plot_file) {
   validate_simulate(args);
+  refuse_overwriting_inputs({{"--history", args.history_file},
+                             {"--export-ode", args.export_ode_file},
+                             {"--plot", plot_file}},
+                            {{"--soil", soil_file_or_default(args.soil_file)},
+                             {"--imitator", imitator_file_or_default(args.imitator_file)},
+                             {"--fit", args.fit_file},
+                             {"--young-file", args.young.s_file}});
   if (args.model == "planar") {
     if (!plot_file.empty()) bad_option("--plot", "no --plot with --model planar", plot_file);
     if (args.young.enabled())

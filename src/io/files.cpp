@@ -1,14 +1,19 @@
-// Atomic file output, SHA-256 (FIPS 180-4) and the data folder.
+// File output (atomic for regular files, in place for devices and FIFOs), SHA-256 (FIPS 180-4) and
+// the data folder.
 #include <fmt/format.h>
+#include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -25,9 +30,114 @@ namespace soilpen {
 namespace fs = std::filesystem;
 using namespace io_detail;
 
+namespace {
+
+/// True when a process with this id exists (kill(pid, 0) succeeds, or fails only for want
+/// of permission).
+bool process_alive(long pid) {
+  if (pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+/// Removes the temporaries `<target>.tmp.<pid>` left beside `target` by a writer that was
+/// killed: those whose process no longer exists (a live one may be writing).
+void remove_stale_temporaries(const fs::path& target) {
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 ||
+        !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    const long pid = std::stol(digits);
+    if (pid == static_cast<long>(::getpid()) || process_alive(pid)) continue;
+    std::error_code ignored;
+    if (fs::is_regular_file(it->symlink_status(ignored))) fs::remove(it->path(), ignored);
+  }
+}
+
+}  // namespace
+
+fs::path resolve_links(const fs::path& path) {
+  fs::path p = path;
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(p, ec))) return p;
+    const fs::path next = fs::read_symlink(p, ec);
+    if (ec) return p;
+    p = next.is_absolute() ? next : p.parent_path() / next;
+  }
+  throw InputError(path.string(), 0, "", "a file, not a loop of symbolic links");
+}
+
+namespace {
+
+/// N when `path` is, or is a chain of links through, one of this process's descriptors
+/// (/dev/stdout -> /proc/self/fd/1, /dev/fd/N, /proc/<own pid>/fd/N).
+std::optional<int> descriptor_of(const fs::path& path) {
+  const std::string own = "/proc/" + std::to_string(static_cast<long>(::getpid())) + "/fd/";
+  fs::path p = path;
+  std::error_code ec;
+  for (int hops = 0; hops <= 40; ++hops) {
+    const std::string s = p.lexically_normal().string();
+    for (const std::string& prefix :
+         {std::string("/proc/self/fd/"), std::string("/dev/fd/"), own}) {
+      if (s.rfind(prefix, 0) != 0) continue;
+      const std::string digits = s.substr(prefix.size());
+      int fd = -1;
+      const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), fd);
+      if (err == std::errc{} && end == digits.data() + digits.size() && fd >= 0) return fd;
+    }
+    if (!fs::is_symlink(fs::symlink_status(p, ec))) break;
+    const fs::path next = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = next.is_absolute() ? next : p.parent_path() / next;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+bool written_in_place(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);  // through the links, as open() does
+  if (fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status)) return true;
+  // A descriptor is the output whatever file it has open: replacing that file by name would
+  // leave the descriptor on the old one.
+  return descriptor_of(path).has_value();
+}
+
 void write_file_atomically(const fs::path& path, const std::string& contents) {
+  if (const std::optional<int> fd = descriptor_of(path)) {
+    // The same open file as the descriptor (its offset, its O_APPEND), after what the
+    // standard streams hold for it.
+    std::cout.flush();
+    std::cerr.flush();
+    std::size_t done = 0;
+    while (done < contents.size()) {
+      const ssize_t n = ::write(*fd, contents.data() + done, contents.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) throw InputError(path.string(), 0, "", "a writable file");
+      done += static_cast<std::size_t>(n);
+    }
+    return;
+  }
+  if (written_in_place(path)) {
+    // A device (/dev/null, a terminal), a FIFO or a socket: a stream, not a file to replace.
+    std::ofstream out(path, std::ios::binary);
+    if (out) out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) throw InputError(path.string(), 0, "", "a writable file");
+    return;
+  }
+  const fs::path target = resolve_links(path);
+  std::error_code ec;
+  remove_stale_temporaries(target);
   const fs::path temporary =
-      fs::path(path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid())));
+      fs::path(target.string() + ".tmp." + std::to_string(static_cast<long>(::getpid())));
   const auto fail = [&]() {
     std::error_code ignored;
     fs::remove(temporary, ignored);
@@ -41,9 +151,14 @@ void write_file_atomically(const fs::path& path, const std::string& contents) {
     out.close();
     if (out.fail()) fail();
   }
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
+  fs::rename(temporary, target, ec);
   if (ec) fail();
+}
+
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  const bool same = fs::equivalent(a, b, ec);
+  return !ec && same;
 }
 
 namespace {

@@ -43,9 +43,33 @@ struct CsvTable {
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required,
                   const std::vector<std::string>& text_columns = {});
 
-/// Writes `contents` to `path` whole or not at all (temporary file in the same folder, then
-/// rename). Throws InputError if the folder is not writable.
+/// Writes `contents` to `path`, the one writer of every output file. What it does depends on
+/// what `path` is:
+/// - a regular file, or nothing yet: whole or not at all, through the temporary
+///   `<path>.tmp.<pid>` in the same folder renamed over it;
+/// - a symbolic link (or a chain of them): as above for the file at its end, so the link is
+///   kept (a dangling link gets its target created);
+/// - anything else that exists (a character device such as /dev/null or a terminal, a FIFO,
+///   a socket, a link to one, or a link into a process's descriptors such as /dev/stdout;
+///   written_in_place): written in place as a stream; a device is never replaced by a file.
+/// Before a temporary is made, those left beside the target by a writer that was killed
+/// (`<target>.tmp.<pid>` whose process no longer exists) are removed. Throws InputError if the
+/// folder is not writable or `path` is a folder.
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
+
+/// The file a write to `path` lands in: `path`, or, for a symbolic link, the end of its chain
+/// of links (a relative link resolved against the link's folder; the end need not exist).
+/// Throws InputError on a loop of links (more than 40).
+std::filesystem::path resolve_links(const std::filesystem::path& path);
+
+/// True when write_file_atomically writes `path` in place as a stream rather than replacing
+/// it: a device, a FIFO or a socket (or a link to one), or a link into a process's file
+/// descriptors (/dev/stdout, /dev/fd/N, /proc/self/fd/N).
+bool written_in_place(const std::filesystem::path& path);
+
+/// True when `a` and `b` name the same existing file (std::filesystem::equivalent: through
+/// symbolic and hard links and any spelling of the path); false when either does not exist.
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 
 /// SHA-256 (FIPS 180-4) of `bytes`, as 64 lower-case hex digits.
 std::string sha256_hex(std::string_view bytes);
