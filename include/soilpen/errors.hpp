@@ -5,12 +5,19 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace soilpen {
 
+/// `text` with its control bytes (0x00-0x1f and 0x7f: newlines, tabs, terminal escapes)
+/// written as \xNN, for echoing text from an input (a file name, a key, a CSV cell, an option
+/// value) into a message or an output file: a raw ESC could drive the terminal, a raw newline
+/// forge a line of a CSV file or of a log. Other bytes, UTF-8 included, are kept.
+std::string printable(std::string_view text);
+
 /// Bad input: a file that cannot be read, a malformed TOML/CSV, a missing key, a value of the
 /// wrong type, unit or range. The CLI maps it to exit code 2. The message names the file,
-/// the line (0 when there is none), the key and what was expected.
+/// the line (0 when there is none), the key and what was expected, each through printable().
 class InputError : public std::runtime_error {
  public:
   InputError(std::string file, int line, std::string key, std::string expected);

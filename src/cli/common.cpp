@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/soil/soil_law.hpp"
@@ -50,7 +51,8 @@ nlohmann::ordered_json law_json(const SoilLaw& soil_law) {
 }
 
 void bad_option(const std::string& option, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument(fmt::format("{}: expected {}, got {}", option, expected, got));
+  throw std::invalid_argument(
+      printable(fmt::format("{}: expected {}, got {}", option, expected, got)));
 }
 
 void require_finite(const nlohmann::ordered_json& value, const std::string& where) {

@@ -19,6 +19,7 @@
 #include "soilpen/body/imitator.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
 #include "soilpen/errors.hpp"
+#include "soilpen/io/io.hpp"
 #include "soilpen/soil/soil.hpp"
 #include "soilpen/soil/soil_law.hpp"
 
@@ -253,6 +254,14 @@ void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
   }
   if (args.threads < 1 || args.threads > 256)
     bad_option("--threads", "a thread count in 1..256", fmt::format("{}", args.threads));
+  // A history given twice (under any spelling or link) would count its points twice.
+  for (std::size_t i = 0; i < args.history_files.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (args.history_files[k] == args.history_files[i] ||
+          same_file(args.history_files[k], args.history_files[i]))
+        bad_option("--history", "each history file once",
+                   fmt::format("'{}' again (also given as '{}')", args.history_files[i],
+                               args.history_files[k]));
   if (!(args.t_max_s > 0 && std::isfinite(args.t_max_s)))
     bad_option("--t-max", "a time > 0 in s", fmt::format("{}", args.t_max_s));
   DiagnoseOptions options;

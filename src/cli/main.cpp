@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
       "soilpen"};
   app.set_version_flag("--version", std::string("soilpen ") + SOILPEN_VERSION);
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return std::string("soilpen: error: ") + e.what() + "\nRun with --help for more information.\n";
+    return "soilpen: error: " + soilpen::printable(e.what()) +
+           "\nRun with --help for more information.\n";
   });
   // At most one subcommand; "none" is reported after parsing, so that an unknown subcommand
   // is named ("arguments were not expected: ...") rather than hidden behind "required".

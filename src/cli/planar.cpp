@@ -12,6 +12,7 @@
 
 #include "common.hpp"
 #include "soilpen/body/imitator.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/penetration/planar.hpp"
 #include "soilpen/soil/soil.hpp"
@@ -90,8 +91,9 @@ json record_json(const PlanarResult& r, const ResistanceLaw& law, const std::str
 
 std::string history_csv(const PlanarResult& r, const SimulateArgs& args, const std::string& soil,
                         const std::string& imitator) {
-  std::string csv = fmt::format("# soilpen {}: {} (soil {}, imitator {}; planar model)\n",
-                                SOILPEN_VERSION, args.command_line, soil, imitator);
+  std::string csv = printable(fmt::format("# soilpen {}: {} (soil {}, imitator {}; planar model)",
+                                          SOILPEN_VERSION, args.command_line, soil, imitator)) +
+                    "\n";
   csv +=
       "t_s,x_m,depth_m,pitch_deg,speed_mps,pitch_rate_rad_s,force_x_N,force_z_N,moment_N_m,"
       "path_m\n";

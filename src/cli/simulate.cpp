@@ -23,6 +23,7 @@
 #include "plot.hpp"
 #include "soilpen/body/imitator.hpp"
 #include "soilpen/body/nose.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/penetration/trajectory.hpp"
@@ -248,8 +249,9 @@ json ode_export_json(const PenetrationModel& model, const ImpactConditions& impa
 
 std::string history_csv(const TrajectoryResult& r, const SimulateArgs& args,
                         const std::string& soil, const std::string& imitator) {
-  std::string csv = fmt::format("# soilpen {}: {} (soil {}, imitator {})\n", SOILPEN_VERSION,
-                                args.command_line, soil, imitator);
+  std::string csv = printable(fmt::format("# soilpen {}: {} (soil {}, imitator {})",
+                                          SOILPEN_VERSION, args.command_line, soil, imitator)) +
+                    "\n";
   // The cap columns are always present (0 without a cap or with --no-cap).
   csv +=
       "t_s,path_m,depth_m,velocity_mps,acceleration_mps2,force_N,force_filtered_N,"

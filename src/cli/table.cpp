@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "common.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/flight/table.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/reliability/reliability.hpp"
@@ -21,6 +22,14 @@ namespace soilpen::cli {
 namespace {
 
 using json = nlohmann::json;
+
+/// A text cell of the CSV: quoted, an inner quote doubled (RFC 4180), control bytes escaped
+/// (printable), so that a soil or charge name cannot break or forge a row.
+std::string csv_text(const std::string& text) {
+  std::string cell = "\"";
+  for (const char c : printable(text)) cell += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return cell + "\"";
+}
 
 struct Column {
   const char* header;  // text/md header, with the unit
@@ -200,7 +209,7 @@ void run_table(const TableArgs& args, std::ostream& out) {
         const json& v = r.at(columns[j].key);
         out << (j ? "," : "");
         if (v.is_string())
-          out << '"' << v.get<std::string>() << '"';
+          out << csv_text(v.get<std::string>());
         else if (v.is_null())
           out << "";
         else if (v.is_boolean())

@@ -4,18 +4,33 @@
 #include <fmt/format.h>
 
 #include <string>
+#include <string_view>
 
 namespace soilpen {
+
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      out += fmt::format("\\x{:02x}", byte);
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 namespace {
 
 std::string format_input_error(const std::string& file, int line, const std::string& key,
                                const std::string& expected) {
-  std::string message = file;
+  std::string message = printable(file);
   if (line > 0) message += fmt::format(":{}", line);
   message += ": ";
-  if (!key.empty()) message += fmt::format("key '{}': ", key);
-  message += "expected " + expected;
+  if (!key.empty()) message += fmt::format("key '{}': ", printable(key));
+  message += "expected " + printable(expected);
   return message;
 }
 
