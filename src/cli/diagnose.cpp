@@ -324,37 +324,40 @@ void add_diagnose(CLI::App& app, const Invocation& invocation) {
       "What the model gets wrong in measured data: fit the baseline, test the residuals, fit "
       "each candidate cause, rank them (AICc, BIC, cross-validated RMSE) and name the cause, "
       "`ambiguous` or `none`.");
-  sub->add_option("--data", a.data_file, "Observations CSV (not with --power)")->type_name("CSV");
-  sub->add_option("--history", a.history_files,
-                  "Shot history CSVs (shot, depth_m/force_N/sigma_N or t_s/velocity_mps/"
-                  "sigma_mps or t_s/deceleration_mps2/sigma_mps2)")
+  add_option(*sub, "--data", a.data_file, "Observations CSV (not with --power)")->type_name("CSV");
+  add_option(*sub, "--history", a.history_files,
+             "Shot history CSVs (shot, depth_m/force_N/sigma_N or t_s/velocity_mps/"
+             "sigma_mps or t_s/deceleration_mps2/sigma_mps2)")
       ->type_name("CSV ...");
-  sub->add_option("--candidates", a.candidates,
-                  "Causes to try (default all: overburden, rate, oblique_rotation, "
-                  "surface_layer, moisture_cohesion, datum_offset)")
+  add_option(*sub, "--candidates", a.candidates,
+             "Causes to try (default all: overburden, rate, oblique_rotation, "
+             "surface_layer, moisture_cohesion, datum_offset)")
       ->delimiter(',')
       ->type_name("NAME[,NAME...]");
   add_soil_option(*sub, a.soil_file);
   add_imitator_option(*sub, a.imitator_file);
   sub->add_flag("--suggest", a.suggest,
                 "Suggest discriminating shots even when the answer is not ambiguous");
-  sub->add_option("--threads", a.threads, "Threads for the solves")->capture_default_str();
-  sub->add_option("--seed", a.seed, "Seed of the baseline's global stage")->capture_default_str();
+  add_option(*sub, "--threads", a.threads, "Threads for the solves")->capture_default_str();
+  add_option(*sub, "--seed", a.seed, "Seed of the baseline's global stage")->capture_default_str();
   add_format_option(*sub, command->format, {"text", "json"});
-  sub->add_option("--static-Pa", a.static_Pa, "Start of R replacing the soil's");
-  sub->add_option("--inertial-B", a.inertial_B, "Start of B replacing the soil's");
-  sub->add_option("--linear-Pa-s-per-m", a.linear_Pa_s_per_m,
-                  "Law constant C (held) replacing the soil's");
-  sub->add_option("--t-max", a.t_max_s, "Bound on the physical time in s (> 0)")
+  add_option(*sub, "--static-Pa", a.static_Pa, "Start of R replacing the soil's");
+  add_option(*sub, "--inertial-B", a.inertial_B, "Start of B replacing the soil's");
+  add_option(*sub, "--linear-Pa-s-per-m", a.linear_Pa_s_per_m,
+             "Law constant C (held) replacing the soil's");
+  add_option(*sub, "--t-max", a.t_max_s, "Bound on the physical time in s (> 0)")
       ->capture_default_str();
-  sub->add_option("--plot", a.plot_file,
-                  "Draw the depth residuals before and after against each covariate")
+  add_option(*sub, "--plot", a.plot_file,
+             "Draw the depth residuals before and after against each covariate")
       ->type_name("FILE.svg|png");
   sub->add_flag("--power", a.power,
                 "Power analysis of a planned campaign (--design): per cause the smallest "
                 "size named in 9 of 10 repeats");
-  sub->add_option("--design", a.design_file, "Campaign design TOML for --power")->type_name("TOML");
-  sub->add_option("--repeats", a.repeats, "Repeats per size for --power")->capture_default_str();
+  add_option(*sub, "--design", a.design_file, "Campaign design TOML for --power")
+      ->type_name("TOML");
+  add_option(*sub, "--repeats", a.repeats, "Repeats per size for --power")
+      ->check(count_in(1, 1000000))
+      ->capture_default_str();
   sub->callback([command, &invocation] {
     command->args.format = parse_format(command->format, "--format");
     command->args.command_line = invocation.command_line;

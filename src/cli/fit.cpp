@@ -400,32 +400,33 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
       "summary with a ready-to-paste [cap] table.");
   add_soil_option(*sub, a.soil_file);
   add_imitator_option(*sub, a.imitator_file, " with a [cap] table");
-  sub->add_option(
-         "--out", a.out_file,
-         std::string("Record to write, in an existing folder (default: <fits>/cap_trainer.json; "
-                     "<fits>: ") +
-             kDefaultFitsDirHelp + ")")
+  add_option(
+      *sub, "--out", a.out_file,
+      std::string(
+          "Record to write, in an existing folder (default: <fits>/cap_trainer.json; <fits>: ") +
+          kDefaultFitsDirHelp + ")")
       ->type_name("FILE.json");
-  sub->add_option("--seed", a.options.seed,
-                  "Seed of the global stage (nlopt::srand); the same seed gives the same fit")
+  add_option(*sub, "--seed", a.options.seed,
+             "Seed of the global stage (nlopt::srand); the same seed gives the same fit")
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--global-evals", a.options.global_evaluations,
-                  "Evaluation budget of the global stage GN_CRS2_LM (> 0)")
+  add_option(*sub, "--global-evals", a.options.global_evaluations,
+             "Evaluation budget of the global stage GN_CRS2_LM (> 0)")
+      ->check(count_in(1, 100000000))
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--starts", a.options.starts,
-                  "Independent starts, seeds --seed, --seed + 1, ...; the lowest objective is "
-                  "kept (1 to 1000)")
+  add_option(*sub, "--starts", a.options.starts,
+             "Independent starts, seeds --seed, --seed + 1, ...; the lowest objective is "
+             "kept (1 to 1000)")
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--local-evals", a.options.local_evaluations,
-                  "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
+  add_option(*sub, "--local-evals", a.options.local_evaluations,
+             "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--s1-weight", a.options.s1_weight,
-                  "Weight of S1 in the objective (S2-S6 weigh 1); S1 and S2 exclude each other "
-                  "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
+  add_option(*sub, "--s1-weight", a.options.s1_weight,
+             "Weight of S1 in the objective (S2-S6 weigh 1); S1 and S2 exclude each other "
+             "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
       ->capture_default_str()
       ->type_name("W");
   sub->add_flag("--interior-margins", a.options.interior_margins,

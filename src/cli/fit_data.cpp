@@ -414,51 +414,51 @@ void add_fit_data_targets(CLI::App& fit, const Invocation& invocation) {
     command->args.target = target;
     CLI::App* sub = fit.add_subcommand(name, description);
     FitDataArgs& a = command->args;
-    sub->add_option("--data", a.data_file, data_help)->required()->type_name("CSV");
-    sub->add_option("--out", a.out_file,
-                    "Record to write, in an existing folder (default: <fits>/" +
-                        std::string(name) + "_<data file stem>.json; <fits>: " +
-                        kDefaultFitsDirHelp + ")")
+    add_option(*sub, "--data", a.data_file, data_help)->required()->type_name("CSV");
+    add_option(*sub, "--out", a.out_file,
+               "Record to write, in an existing folder (default: <fits>/" + std::string(name) +
+                   "_<data file stem>.json; <fits>: " + kDefaultFitsDirHelp + ")")
         ->type_name("FILE.json");
     if (target != FitTarget::hydrostat) {
       add_soil_option(*sub, a.soil_file);
       add_imitator_option(*sub, a.imitator_file);
-      sub->add_option("--free", a.free,
-                      "Constants to fit: static_Pa, inertial_B, linear_Pa_s_per_m, friction_soil")
+      add_option(*sub, "--free", a.free,
+                 "Constants to fit: static_Pa, inertial_B, linear_Pa_s_per_m, friction_soil")
           ->delimiter(',')
           ->capture_default_str()
           ->type_name("NAME[,NAME...]");
-      sub->add_option("--bound", a.bounds,
-                      "Bounds of a free constant, overriding the default (repeatable)")
+      add_option(*sub, "--bound", a.bounds,
+                 "Bounds of a free constant, overriding the default (repeatable)")
           ->type_name("NAME=LO:HI");
-      sub->add_option("--threads", a.threads, "Threads for the model's solves (1..256)")
+      add_option(*sub, "--threads", a.threads, "Threads for the model's solves (1..256)")
           ->capture_default_str()
           ->type_name("T");
       sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
     }
-    sub->add_option("--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
+    add_option(*sub, "--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
         ->capture_default_str();
-    sub->add_option("--local", a.local, "Local polish: bobyqa, cobyla, neldermead or sbplx")
+    add_option(*sub, "--local", a.local, "Local polish: bobyqa, cobyla, neldermead or sbplx")
         ->capture_default_str();
-    sub->add_option("--global-evals", a.global_evaluations,
-                    "Evaluation budget of the global stage (default: the target's)")
+    add_option(*sub, "--global-evals", a.global_evaluations,
+               "Evaluation budget of the global stage (default: the target's)")
+        ->check(count_in(1, 100000000))
         ->type_name("N");
-    sub->add_option("--local-evals", a.local_evaluations,
-                    "Evaluation budget of the local polish (default: the target's)")
+    add_option(*sub, "--local-evals", a.local_evaluations,
+               "Evaluation budget of the local polish (default: the target's)")
         ->type_name("N");
-    sub->add_option("--seed", a.seed, "Seed of the global stage and of the bootstrap")
+    add_option(*sub, "--seed", a.seed, "Seed of the global stage and of the bootstrap")
         ->capture_default_str()
         ->type_name("N");
-    sub->add_option("--bootstrap", a.bootstrap,
-                    "Bootstrap resamples (case resampling, warm-started refits; 0: none)")
+    add_option(*sub, "--bootstrap", a.bootstrap,
+               "Bootstrap resamples (case resampling, warm-started refits; 0: none)")
         ->capture_default_str()
         ->type_name("N");
     add_format_option(*sub, command->format, {"text", "json"});
     if (target == FitTarget::force) {
-      sub->add_option("--velocity", a.velocity_mps, "The shot's impact velocity, m/s")
+      add_option(*sub, "--velocity", a.velocity_mps, "The shot's impact velocity, m/s")
           ->required()
           ->type_name("V");
-      sub->add_option("--angle", a.angle_deg, "The shot's impact angle, degrees")
+      add_option(*sub, "--angle", a.angle_deg, "The shot's impact angle, degrees")
           ->required()
           ->type_name("DEG");
       sub->add_flag("--no-filter", command->no_filter,

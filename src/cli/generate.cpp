@@ -183,46 +183,48 @@ void add_generate(CLI::App& app, const Invocation& invocation) {
       "(labelled as generated; for tests, examples and planning).");
   add_soil_option(*sub, a.soil_file);
   add_imitator_option(*sub, a.imitator_file);
-  sub->add_option("--velocities", a.velocities_mps, "Impact velocities, m/s")
+  add_option(*sub, "--velocities", a.velocities_mps, "Impact velocities, m/s")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("V[,V...]");
-  sub->add_option("--angles", a.angles_deg, "Impact angles, degrees")
+  add_option(*sub, "--angles", a.angles_deg, "Impact angles, degrees")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("DEG[,DEG...]");
-  sub->add_option("--replicates", a.replicates, "Shots per velocity x angle")
+  add_option(*sub, "--replicates", a.replicates, "Shots per velocity x angle")
+      ->check(count_in(1, 1000000))
       ->capture_default_str();
-  sub->add_option("--static-Pa", a.static_Pa, "Law constant R replacing the soil's");
-  sub->add_option("--inertial-B", a.inertial_B, "Law constant B replacing the soil's");
-  sub->add_option("--linear-Pa-s-per-m", a.linear_Pa_s_per_m,
-                  "Law constant C replacing the soil's");
-  sub->add_option("--noise-rel", a.noise_relative, "Relative depth noise (sd)")
+  add_option(*sub, "--static-Pa", a.static_Pa, "Law constant R replacing the soil's");
+  add_option(*sub, "--inertial-B", a.inertial_B, "Law constant B replacing the soil's");
+  add_option(*sub, "--linear-Pa-s-per-m", a.linear_Pa_s_per_m,
+             "Law constant C replacing the soil's");
+  add_option(*sub, "--noise-rel", a.noise_relative, "Relative depth noise (sd)")
       ->capture_default_str();
-  sub->add_option("--noise-abs-m", a.noise_absolute_m, "Absolute depth noise (sd), m")
+  add_option(*sub, "--noise-abs-m", a.noise_absolute_m, "Absolute depth noise (sd), m")
       ->capture_default_str();
-  sub->add_option("--seed", a.seed, "Seed of the noise")->capture_default_str();
+  add_option(*sub, "--seed", a.seed, "Seed of the noise")->capture_default_str();
   sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
-  sub->add_option("--out", a.out_file, "CSV to write (default: stdout)")->type_name("FILE.csv");
-  sub->add_option("--effect", a.effect,
-                  "A hidden effect: overburden, rate, oblique_rotation, surface_layer, "
-                  "moisture_cohesion or datum_offset (needs --no-cap)")
+  add_option(*sub, "--out", a.out_file, "CSV to write (default: stdout)")->type_name("FILE.csv");
+  add_option(*sub, "--effect", a.effect,
+             "A hidden effect: overburden, rate, oblique_rotation, surface_layer, "
+             "moisture_cohesion or datum_offset (needs --no-cap)")
       ->type_name("NAME");
-  sub->add_option("--values", a.effect_values,
-                  "The effect's constants (k; C_Pa_s_per_m; none; h_m,layer_Pa; "
-                  "c_Pa_per_moisture; d_m)")
+  add_option(*sub, "--values", a.effect_values,
+             "The effect's constants (k; C_Pa_s_per_m; none; h_m,layer_Pa; "
+             "c_Pa_per_moisture; d_m)")
       ->delimiter(',')
       ->type_name("V[,V...]");
-  sub->add_option("--moisture-max", a.moisture_max, "Add a moisture covariate uniform in [0, MAX]");
-  sub->add_option("--history-points", a.history_points,
-                  "Also one history of the first shot of each condition, with N points");
-  sub->add_option("--history-quantity", a.history_quantity,
-                  "force_vs_depth, velocity_vs_time or deceleration_vs_time")
+  add_option(*sub, "--moisture-max", a.moisture_max,
+             "Add a moisture covariate uniform in [0, MAX]");
+  add_option(*sub, "--history-points", a.history_points,
+             "Also one history of the first shot of each condition, with N points");
+  add_option(*sub, "--history-quantity", a.history_quantity,
+             "force_vs_depth, velocity_vs_time or deceleration_vs_time")
       ->capture_default_str();
-  sub->add_option("--history-noise-rel", a.history_noise_relative,
-                  "History noise per point, fraction of its peak")
+  add_option(*sub, "--history-noise-rel", a.history_noise_relative,
+             "History noise per point, fraction of its peak")
       ->capture_default_str();
-  sub->add_option("--history-dir", a.history_dir, "Folder for the history CSVs (<shot>.csv)")
+  add_option(*sub, "--history-dir", a.history_dir, "Folder for the history CSVs (<shot>.csv)")
       ->type_name("DIR");
   sub->callback([command, &invocation] {
     command->args.use_cap = !command->no_cap;

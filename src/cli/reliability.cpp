@@ -622,29 +622,30 @@ void add_reliability(CLI::App& app, const Invocation& invocation) {
       "P(initiation) of the cap under the random inputs of an uncertainty spec: crude Monte "
       "Carlo, FORM, importance sampling, subset simulation or Sobol indices; with field "
       "evidence. Same numbers for any --threads (and MPI ranks).");
-  sub->add_option("--spec", a.spec_file,
-                  "Uncertainty spec TOML (default: <data>/uncertainty/trainer_default.toml)")
+  add_option(*sub, "--spec", a.spec_file,
+             "Uncertainty spec TOML (default: <data>/uncertainty/trainer_default.toml)")
       ->type_name("FILE");
-  sub->add_option("--method", a.method, "mc | form | is | subset | sobol")->capture_default_str();
-  sub->add_option("--samples", a.samples,
-                  "mc/is: sample limit (10000/2000); subset: per level (1000); sobol: N "
-                  "(500, N (d + 2) calls)")
+  add_option(*sub, "--method", a.method, "mc | form | is | subset | sobol")->capture_default_str();
+  add_option(*sub, "--samples", a.samples,
+             "mc/is: sample limit (10000/2000); subset: per level (1000); sobol: N "
+             "(500, N (d + 2) calls)")
+      ->check(count_in(1, 100000000))
       ->type_name("N");
-  sub->add_option("--target-cov", a.target_cov,
-                  "mc/is: stop when the CoV of P_f is at most X (checked per batch)")
+  add_option(*sub, "--target-cov", a.target_cov,
+             "mc/is: stop when the CoV of P_f is at most X (checked per batch)")
       ->type_name("X");
-  sub->add_option("--threads", a.threads, "Worker threads")->capture_default_str();
-  sub->add_option("--seed", a.seed, "Philox key")->capture_default_str();
-  sub->add_option("--evidence", a.evidence, "Field record SUCCESSES/TRIALS, e.g. 100/100")
+  add_option(*sub, "--threads", a.threads, "Worker threads")->capture_default_str();
+  add_option(*sub, "--seed", a.seed, "Philox key")->capture_default_str();
+  add_option(*sub, "--evidence", a.evidence, "Field record SUCCESSES/TRIALS, e.g. 100/100")
       ->type_name("S/N");
-  sub->add_option("--prior-weight", a.prior_weight,
-                  "Pseudo-trials n0 of the model in the evidence prior")
+  add_option(*sub, "--prior-weight", a.prior_weight,
+             "Pseudo-trials n0 of the model in the evidence prior")
       ->capture_default_str();
   sub->add_flag("--local-form", a.local_form,
                 "form, is: keep HL-RF's (local) design point; no search for a nearer failure "
                 "point");
-  sub->add_option("--checkpoint", a.checkpoint,
-                  "mc/is: save the tallies here after each batch; resume from it")
+  add_option(*sub, "--checkpoint", a.checkpoint,
+             "mc/is: save the tallies here after each batch; resume from it")
       ->type_name("FILE");
   add_format_option(*sub, a.format, {"text", "json"});
   sub->callback([args, &invocation] { run_reliability(*args, invocation.out); });

@@ -431,50 +431,50 @@ void add_simulate(CLI::App& app, const Invocation& invocation) {
       "Penetration of the imitator into soil at given impact velocities and angle (1-D "
       "baseline, or the planar 3-DOF model with --model planar): depth, path, time, forces, "
       "energy balance.");
-  sub->add_option("--velocity", a.velocities_mps,
-                  "Impact velocity in m/s (> 0); a comma-separated list solves each")
+  add_option(*sub, "--velocity", a.velocities_mps,
+             "Impact velocity in m/s (> 0); a comma-separated list solves each")
       ->required()
       ->delimiter(',')
       ->type_name("V[,V...]");
-  sub->add_option("--angle", a.angle_deg, "Impact angle to the horizontal in degrees, in (0, 90]")
+  add_option(*sub, "--angle", a.angle_deg, "Impact angle to the horizontal in degrees, in (0, 90]")
       ->required()
       ->type_name("DEG");
   add_soil_option(*sub, a.soil_file);
   add_imitator_option(*sub, a.imitator_file);
-  sub->add_option("--stop-velocity", a.stop_velocity_mps,
-                  "Stop when the body slows to this speed in m/s (>= 0; 0 only for a soil with "
-                  "static strength)")
+  add_option(*sub, "--stop-velocity", a.stop_velocity_mps,
+             "Stop when the body slows to this speed in m/s (>= 0; 0 only for a soil with "
+             "static strength)")
       ->capture_default_str()
       ->type_name("V");
-  sub->add_option("--t-max", a.t_max_s, "Bound on the physical time in s (> 0)")
+  add_option(*sub, "--t-max", a.t_max_s, "Bound on the physical time in s (> 0)")
       ->capture_default_str()
       ->type_name("S");
-  sub->add_option("--history", a.history_file,
-                  "Write the time history (t, path, depth, v, a, force raw and CFC-filtered, "
-                  "cap force, crush and energy) to this CSV; single velocity only")
+  add_option(*sub, "--history", a.history_file,
+             "Write the time history (t, path, depth, v, a, force raw and CFC-filtered, "
+             "cap force, crush and energy) to this CSV; single velocity only")
       ->type_name("FILE.csv");
-  sub->add_option("--plot", command->plot,
-                  "Draw with gnuplot, one curve per velocity: contact force on the cap (raw and "
-                  "CFC-filtered) and cap energy vs depth, velocity and depth vs time; the "
-                  "extension picks SVG or PNG")
+  add_option(*sub, "--plot", command->plot,
+             "Draw with gnuplot, one curve per velocity: contact force on the cap (raw and "
+             "CFC-filtered) and cap energy vs depth, velocity and depth vs time; the "
+             "extension picks SVG or PNG")
       ->type_name("FILE.svg|png");
   sub->add_flag("--no-cap", command->no_cap,
                 "Ignore the imitator's detonator cap ([cap] table): the rigid nose alone, "
                 "no cap outputs");
-  sub->add_option("--fit", a.fit_file,
-                  "Use the resistance law (and friction) of a `soilpen fit penetration|force` "
-                  "record instead of the soil's")
+  add_option(*sub, "--fit", a.fit_file,
+             "Use the resistance law (and friction) of a `soilpen fit penetration|force` "
+             "record instead of the soil's")
       ->type_name("FILE.json");
   add_format_option(*sub, command->format, {"text", "json"});
-  sub->add_option("--model", a.model,
-                  "1d: the straight-path baseline; planar: 3-DOF (x, z, pitch) with the free "
-                  "surface, lift, pitching, broaching (the cap is not modelled there; no --plot)")
+  add_option(*sub, "--model", a.model,
+             "1d: the straight-path baseline; planar: 3-DOF (x, z, pitch) with the free "
+             "surface, lift, pitching, broaching (the cap is not modelled there; no --plot)")
       ->check(CLI::IsMember({"1d", "planar"}))
       ->capture_default_str();
   add_young_options(sub, a.young);
-  sub->add_option("--export-ode", a.export_ode_file,
-                  "Write the rigid 1-D problem (mass, law, nose load moments, stop rule) and "
-                  "soilpen's answer as JSON for an independent solver; one velocity, --no-cap")
+  add_option(*sub, "--export-ode", a.export_ode_file,
+             "Write the rigid 1-D problem (mass, law, nose load moments, stop rule) and "
+             "soilpen's answer as JSON for an independent solver; one velocity, --no-cap")
       ->type_name("FILE.json");
   sub->callback([command, &invocation] {
     SimulateArgs& args = command->args;

@@ -287,28 +287,30 @@ void add_table(CLI::App& app, const Invocation& invocation) {
       "table",
       "The charge x firing-angle (x soil) table: exterior ballistics to the ground, then the "
       "penetration with the cap at the impact speed and angle.");
-  sub->add_option("--charges", a.charges_file, "Charges TOML (default: <data>/charges.toml)")
+  add_option(*sub, "--charges", a.charges_file, "Charges TOML (default: <data>/charges.toml)")
       ->type_name("FILE");
-  sub->add_option("--angles", a.angles_deg, "Firing angles in degrees, in (0, 90), comma-separated")
+  add_option(*sub, "--angles", a.angles_deg,
+             "Firing angles in degrees, in (0, 90), comma-separated")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("DEG[,DEG...]");
-  sub->add_option("--soil", a.soil_files,
-                  "Soil TOML(s); several give one block of rows each (default: "
-                  "<data>/soils/dry_loose_sand.toml)")
+  add_option(*sub, "--soil", a.soil_files,
+             "Soil TOML(s); several give one block of rows each (default: "
+             "<data>/soils/dry_loose_sand.toml)")
       ->type_name("FILE ...");
   add_imitator_option(*sub, a.imitator_file);
-  sub->add_option("--target-height-m", a.target_height_m,
-                  "Height of the ground at the target relative to the muzzle, m")
+  add_option(*sub, "--target-height-m", a.target_height_m,
+             "Height of the ground at the target relative to the muzzle, m")
       ->capture_default_str()
       ->type_name("H");
-  sub->add_option("--spec", a.spec_file,
-                  "Uncertainty spec: adds P(initiation) per row (crude Monte Carlo)")
+  add_option(*sub, "--spec", a.spec_file,
+             "Uncertainty spec: adds P(initiation) per row (crude Monte Carlo)")
       ->type_name("FILE");
-  sub->add_option("--spec-samples", a.spec_samples, "Samples per row for --spec")
+  add_option(*sub, "--spec-samples", a.spec_samples, "Samples per row for --spec")
+      ->check(count_in(1, 100000000))
       ->capture_default_str();
-  sub->add_option("--seed", a.seed, "Philox key for --spec")->capture_default_str();
-  sub->add_option("--threads", a.threads, "Threads for --spec")->capture_default_str();
+  add_option(*sub, "--seed", a.seed, "Philox key for --spec")->capture_default_str();
+  add_option(*sub, "--threads", a.threads, "Threads for --spec")->capture_default_str();
   sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone, no cap columns");
   add_format_option(*sub, a.format, {"text", "csv", "json", "md"});
   add_young_options(sub, a.young);

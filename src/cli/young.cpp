@@ -7,24 +7,25 @@
 #include <stdexcept>
 
 #include "common.hpp"
+#include "options.hpp"
 #include "soilpen/io/io.hpp"
 
 namespace soilpen::cli {
 
 void add_young_options(CLI::App* app, YoungArgs& args) {
-  app->add_option("--compare", args.compare,
-                  "Add a peer estimate: 'young' = Young's empirical depth (SAND97-2426) with the "
-                  "S-number and nose coefficient used and whether the case is in Young's range")
+  add_option(*app, "--compare", args.compare,
+             "Add a peer estimate: 'young' = Young's empirical depth (SAND97-2426) with the "
+             "S-number and nose coefficient used and whether the case is in Young's range")
       ->check(CLI::IsMember({"young"}))
       ->type_name("young");
-  app->add_option("--young-s", args.s_number,
-                  "Young's S-number for every soil (> 0), instead of <data>/young.toml")
+  add_option(*app, "--young-s", args.s_number,
+             "Young's S-number for every soil (> 0), instead of <data>/young.toml")
       ->type_name("S");
-  app->add_option("--young-n", args.nose_coefficient,
-                  "Young's nose coefficient N (> 0), instead of the one from the nose shape")
+  add_option(*app, "--young-n", args.nose_coefficient,
+             "Young's nose coefficient N (> 0), instead of the one from the nose shape")
       ->type_name("N");
-  app->add_option("--young-file", args.s_file,
-                  "Young's S-numbers per soil name (default: <data>/young.toml)")
+  add_option(*app, "--young-file", args.s_file,
+             "Young's S-numbers per soil name (default: <data>/young.toml)")
       ->type_name("FILE");
 }
 
