@@ -44,6 +44,13 @@ nlohmann::ordered_json law_json(const SoilLaw& soil_law);
 [[noreturn]] void bad_option(const std::string& option, const std::string& expected,
                              const std::string& got);
 
+/// An options struct's validate() reason ("field: expected ..., got ...") under the name of
+/// the option that set the field: throws std::invalid_argument "--option: expected ..." for
+/// the first `fields` entry {field, option} the reason starts with, else "`type`.reason".
+/// Does nothing when `why` is empty (valid options).
+void throw_if_invalid(const std::string& why, const std::string& type,
+                      const std::vector<std::pair<std::string, std::string>>& fields);
+
 /// Every number in `value` must be finite; a NaN or infinity in a result is a numerical
 /// failure, never something to print or record. `where` is the dotted key path for the
 /// message. Throws NumericalError otherwise.

@@ -23,6 +23,7 @@
 #include "common.hpp"
 #include "soilpen/body/cap.hpp"
 #include "soilpen/body/imitator.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/soil/resistance_law.hpp"
 #include "soilpen/soil/soil.hpp"
@@ -112,22 +113,13 @@ std::string cap_toml(const json& cap, const std::string& record_file, const std:
   return toml;
 }
 
+/// CapCalibrationOptions::validate's reason, under the name of the option that set the field.
 void validate(const FitCapArgs& args) {
-  if (!(std::isfinite(args.options.s1_weight) && args.options.s1_weight >= 0)) {
-    bad_option("--s1-weight", "a weight >= 0", fmt::format("{}", args.options.s1_weight));
-  }
-  if (args.options.global_evaluations <= 0) {
-    bad_option("--global-evals", "a number of evaluations > 0",
-               fmt::format("{}", args.options.global_evaluations));
-  }
-  if (args.options.starts < 1 || args.options.starts > 1000) {
-    bad_option("--starts", "a number of starts from 1 to 1000",
-               fmt::format("{}", args.options.starts));
-  }
-  if (args.options.local_evaluations < 0) {
-    bad_option("--local-evals", "a number of evaluations >= 0",
-               fmt::format("{}", args.options.local_evaluations));
-  }
+  throw_if_invalid(args.options.validate(), "CapCalibrationOptions",
+                   {{"global_evaluations", "--global-evals"},
+                    {"local_evaluations", "--local-evals"},
+                    {"s1_weight", "--s1-weight"},
+                    {"starts", "--starts"}});
 }
 
 /// The S1-S6 table and the runs at the study's velocities.

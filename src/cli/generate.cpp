@@ -37,17 +37,13 @@ std::vector<std::string> printable_lines(std::vector<std::string> lines) {
 
 void run_generate(const GenerateArgs& args, std::ostream& out) {
   ShotDesign design{args.velocities_mps, args.angles_deg, args.replicates};
-  if (!design.valid()) {
-    bad_option("--velocities/--angles/--replicates",
-               "velocities > 0 m/s, angles in (0, 90] deg and replicates >= 1",
-               fmt::format("{} velocities, {} angles, {} replicates", args.velocities_mps.size(),
-                           args.angles_deg.size(), args.replicates));
-  }
+  throw_if_invalid(design.validate(), "ShotDesign",
+                   {{"velocities_mps", "--velocities"},
+                    {"angles_deg", "--angles"},
+                    {"replicates", "--replicates"}});
   const DepthNoise noise{args.noise_relative, args.noise_absolute_m, args.seed};
-  if (!noise.valid()) {
-    bad_option("--noise-rel/--noise-abs-m", "a relative noise in [0, 0.5) and an absolute >= 0 m",
-               fmt::format("{} and {}", args.noise_relative, args.noise_absolute_m));
-  }
+  throw_if_invalid(noise.validate(), "DepthNoise",
+                   {{"relative", "--noise-rel"}, {"absolute_m", "--noise-abs-m"}});
   if (!args.out_file.empty()) check_output_file("--out", args.out_file);
   HiddenEffect effect;
   if (!args.effect.empty()) {

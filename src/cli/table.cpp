@@ -152,14 +152,10 @@ void run_table(const TableArgs& args, std::ostream& out) {
     throw std::invalid_argument("--format: expected text, csv, json or md, got " + args.format);
   TableOptions options;
   options.firing_angles_deg = args.angles_deg;
-  for (double a : args.angles_deg)
-    if (!(std::isfinite(a) && a > 0 && a < 90))
-      throw std::invalid_argument(
-          fmt::format("--angles: expected firing angles in (0, 90) deg, got {}", a));
-  if (!std::isfinite(args.target_height_m))
-    throw std::invalid_argument("--target-height-m: expected a finite height in m");
   options.target_height_m = args.target_height_m;
   options.trajectory.use_cap = args.use_cap;
+  throw_if_invalid(options.validate(), "TableOptions",
+                   {{"firing_angles_deg", "--angles"}, {"target_height_m", "--target-height-m"}});
 
   const std::string charges_file = args.charges_file.empty()
                                        ? (default_data_dir() / "charges.toml").string()

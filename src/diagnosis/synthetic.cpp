@@ -27,17 +27,11 @@ double NormalStream::next() {
 }
 
 bool ShotDesign::valid() const {
-  if (velocities_mps.empty() || angles_deg.empty() || replicates < 1) return false;
-  for (const double v : velocities_mps)
-    if (!(std::isfinite(v) && v > 0)) return false;
-  for (const double a : angles_deg)
-    if (!(std::isfinite(a) && a > 0 && a <= 90)) return false;
-  return true;
+  return validate().empty();
 }
 
 bool DepthNoise::valid() const {
-  return std::isfinite(relative) && relative >= 0 && relative < 0.5 && std::isfinite(absolute_m) &&
-         absolute_m >= 0;
+  return validate().empty();
 }
 
 double DepthNoise::sigma_m(double depth_m) const {

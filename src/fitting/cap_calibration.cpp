@@ -188,7 +188,8 @@ struct CalibrationProblem {
 CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
                              const CapCalibrationOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("calibrate_cap: the imitator has no cap");
-  if (!options.valid()) throw std::invalid_argument("CapCalibrationOptions: invalid");
+  if (const std::string why = options.validate(); !why.empty())
+    throw std::invalid_argument("CapCalibrationOptions." + why);
   const CalibrationProblem problem{&imitator, &law, &options};
   const double max_face_mm = 0.98 * imitator.diameter_m * 1e3;
   CapCalibration out;

@@ -1,5 +1,7 @@
 #include "soilpen/flight/ballistics.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,15 +20,25 @@ bool DragSpec::valid() const {
          std::isfinite(air_density_kg_m3) && air_density_kg_m3 >= 0;
 }
 
-bool LaunchConditions::valid() const {
-  return std::isfinite(muzzle_velocity_mps) && muzzle_velocity_mps > 0 &&
-         std::isfinite(elevation_deg) && elevation_deg > 0 && elevation_deg < 90 &&
-         std::isfinite(target_height_m);
+std::string LaunchConditions::validate() const {
+  if (!(std::isfinite(muzzle_velocity_mps) && muzzle_velocity_mps > 0))
+    return fmt::format("muzzle_velocity_mps: expected a finite velocity > 0 m/s, got {}",
+                       muzzle_velocity_mps);
+  if (!(std::isfinite(elevation_deg) && elevation_deg > 0 && elevation_deg < 90))
+    return fmt::format("elevation_deg: expected an angle in (0, 90) degrees, got {}",
+                       elevation_deg);
+  if (!std::isfinite(target_height_m))
+    return fmt::format("target_height_m: expected a finite height, got {}", target_height_m);
+  return "";
 }
 
-bool BallisticsOptions::valid() const {
-  return std::isfinite(gravity_mps2) && gravity_mps2 > 0 && std::isfinite(rel_tol) && rel_tol > 0 &&
-         rel_tol <= 1e-4 && max_steps > 0;
+std::string BallisticsOptions::validate() const {
+  if (!(std::isfinite(gravity_mps2) && gravity_mps2 > 0))
+    return fmt::format("gravity_mps2: expected a finite value > 0, got {}", gravity_mps2);
+  if (!(std::isfinite(rel_tol) && rel_tol > 0 && rel_tol <= 1e-4))
+    return fmt::format("rel_tol: expected a tolerance in (0, 1e-4], got {}", rel_tol);
+  if (max_steps <= 0) return fmt::format("max_steps: expected a count > 0, got {}", max_steps);
+  return "";
 }
 
 namespace {
@@ -43,13 +55,10 @@ constexpr int kRootCount = 2;
 
 BallisticResult fly(const LaunchConditions& launch, double mass_kg, double diameter_m,
                     const DragSpec& drag, const BallisticsOptions& options) {
-  if (!launch.valid())
-    throw std::invalid_argument(
-        "launch: expected a finite muzzle velocity > 0, an elevation in (0, 90) deg and a "
-        "finite target height");
-  if (!options.valid())
-    throw std::invalid_argument(
-        "BallisticsOptions: expected gravity > 0, rel_tol in (0, 1e-4] and max_steps > 0");
+  if (const std::string why = launch.validate(); !why.empty())
+    throw std::invalid_argument("launch: " + why);
+  if (const std::string why = options.validate(); !why.empty())
+    throw std::invalid_argument("BallisticsOptions: " + why);
   if (!drag.valid())
     throw std::invalid_argument(
         "DragSpec: expected finite Cd >= 0, reference area >= 0 and air density >= 0");

@@ -1,18 +1,29 @@
 #include "soilpen/flight/table.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 
 namespace soilpen {
 
-bool TableOptions::valid() const {
-  if (firing_angles_deg.empty()) return false;
-  for (double a : firing_angles_deg)
-    if (!(std::isfinite(a) && a > 0 && a < 90)) return false;
-  return std::isfinite(target_height_m) && ballistics.valid() && trajectory.valid();
+std::string TableOptions::validate() const {
+  if (firing_angles_deg.empty()) return "firing_angles_deg: expected at least one angle, got none";
+  for (std::size_t i = 0; i < firing_angles_deg.size(); ++i) {
+    const double a = firing_angles_deg[i];
+    if (!(std::isfinite(a) && a > 0 && a < 90))
+      return fmt::format("firing_angles_deg[{}]: expected an angle in (0, 90) degrees, got {}", i,
+                         a);
+  }
+  if (!std::isfinite(target_height_m))
+    return fmt::format("target_height_m: expected a finite height, got {}", target_height_m);
+  if (const std::string why = ballistics.validate(); !why.empty()) return "ballistics." + why;
+  if (!trajectory.valid()) return "trajectory: expected valid trajectory options";
+  return "";
 }
 
 const SoilLaw& cached_soil_law(const Soil& soil) {
@@ -29,8 +40,8 @@ const SoilLaw& cached_soil_law(const Soil& soil) {
 std::vector<TableRow> charge_angle_table(const std::vector<Soil>& soils, const Imitator& imitator,
                                          const std::vector<Charge>& charges,
                                          const TableOptions& options) {
-  if (!options.valid())
-    throw std::invalid_argument("table: firing angles must be in (0, 90) deg and finite");
+  if (const std::string why = options.validate(); !why.empty())
+    throw std::invalid_argument("TableOptions." + why);
   const DragSpec drag = imitator.drag.value_or(DragSpec{});
   std::vector<TableRow> rows;
   for (const Soil& soil : soils) {

@@ -9,9 +9,7 @@
 namespace soilpen {
 
 bool YoungInputs::valid() const {
-  return std::isfinite(s_number) && s_number > 0 && std::isfinite(nose_coefficient) &&
-         nose_coefficient > 0 && std::isfinite(mass_kg) && mass_kg > 0 &&
-         std::isfinite(diameter_m) && diameter_m > 0;
+  return validate().empty();
 }
 
 double young_nose_coefficient(const NoseProfile& nose, double diameter_m) {

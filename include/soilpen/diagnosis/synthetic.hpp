@@ -3,8 +3,11 @@
 // data are labelled as such wherever they are written; they are never measurements.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,12 +32,39 @@ class NormalStream {
   double spare_ = 0;
 };
 
+namespace detail {
+/// "field[index]: expected `expected`, got value" (no [index] when index < 0).
+inline std::string field_message(const char* field, long index, const char* expected,
+                                 double value) {
+  std::ostringstream s;
+  s << field;
+  if (index >= 0) s << '[' << index << ']';
+  s << ": expected " << expected << ", got " << value;
+  return s.str();
+}
+}  // namespace detail
+
 /// Shots: every velocity x angle, `replicates` times. The default is the trainer's field
 /// batch (docs/physics.md, diagnosis): 35, 45, 52, 57 m/s x 45, 60, 80 deg x 4 shots = 48.
 struct ShotDesign {
   std::vector<double> velocities_mps{35, 45, 52, 57};
   std::vector<double> angles_deg{45, 60, 80};
   int replicates = 4;
+  /// At least one velocity (finite, > 0 m/s) and angle (in (0, 90] degrees), replicates >=
+  /// 1: "" when valid, else the wrong field, what it should be and its value.
+  std::string validate() const {
+    if (velocities_mps.empty()) return "velocities_mps: expected at least one velocity, got none";
+    for (std::size_t i = 0; i < velocities_mps.size(); ++i)
+      if (!(std::isfinite(velocities_mps[i]) && velocities_mps[i] > 0))
+        return detail::field_message("velocities_mps", i, "a finite velocity > 0 m/s",
+                                     velocities_mps[i]);
+    if (angles_deg.empty()) return "angles_deg: expected at least one angle, got none";
+    for (std::size_t i = 0; i < angles_deg.size(); ++i)
+      if (!(std::isfinite(angles_deg[i]) && angles_deg[i] > 0 && angles_deg[i] <= 90))
+        return detail::field_message("angles_deg", i, "an angle in (0, 90] degrees", angles_deg[i]);
+    if (replicates < 1) return detail::field_message("replicates", -1, "a count >= 1", replicates);
+    return "";
+  }
   bool valid() const;
 };
 
@@ -43,6 +73,15 @@ struct DepthNoise {
   double relative = 0.02;
   double absolute_m = 0;
   std::uint64_t seed = 20261216;
+  /// relative in [0, 0.5), absolute_m >= 0, both finite: "" when valid, else the wrong field,
+  /// what it should be and its value.
+  std::string validate() const {
+    if (!(std::isfinite(relative) && relative >= 0 && relative < 0.5))
+      return detail::field_message("relative", -1, "a relative noise in [0, 0.5)", relative);
+    if (!(std::isfinite(absolute_m) && absolute_m >= 0))
+      return detail::field_message("absolute_m", -1, "a finite noise >= 0 m", absolute_m);
+    return "";
+  }
   bool valid() const;
   /// The noise's standard deviation at a model depth.
   double sigma_m(double depth_m) const;

@@ -1,4 +1,5 @@
-// Calibration of the cap's free constants to the source study's results (docs/validation.md, the source study):
+// Calibration of the cap's free constants to the source study's results (docs/validation.md, the
+// source study):
 //   S1 the cap's crush ends within the first 2.0-2.5 mm of penetration at 35-57 m/s;
 //   S2 the cap takes 0.5-2 % of the impact energy at 45 m/s;
 //   S3 the contact force on the cap peaks at the beginning (first 10 % of the path);
@@ -91,10 +92,19 @@ struct CapCalibrationOptions {
   /// +25 % from 45 m/s, S6 gain >= 5 % of the threshold), so that a calibrated cap meets them
   /// robustly rather than by round-off at a bound. The checks keep the study's bounds.
   bool interior_margins = false;
-  bool valid() const {
-    return global_evaluations > 0 && local_evaluations >= 0 && std::isfinite(s1_weight) &&
-           s1_weight >= 0 && starts >= 1 && starts <= 1000;
+  /// "" when valid, else the wrong field, what it should be and its value.
+  std::string validate() const {
+    if (global_evaluations <= 0)
+      return "global_evaluations: expected a budget > 0, got " + std::to_string(global_evaluations);
+    if (local_evaluations < 0)
+      return "local_evaluations: expected a budget >= 0, got " + std::to_string(local_evaluations);
+    if (!(std::isfinite(s1_weight) && s1_weight >= 0))
+      return "s1_weight: expected a finite weight >= 0, got " + std::to_string(s1_weight);
+    if (starts < 1 || starts > 1000)
+      return "starts: expected 1 to 1000 starts, got " + std::to_string(starts);
+    return "";
   }
+  bool valid() const { return validate().empty(); }
 };
 
 /// Free constants: collapse coefficient k, face diameter, the three zone strokes and

@@ -29,7 +29,11 @@ struct TableOptions {
   double target_height_m = 0;
   BallisticsOptions ballistics;
   TrajectoryOptions trajectory;
-  bool valid() const;
+  /// Firing angles (at least one) in (0, 90) degrees, a finite target height, valid
+  /// ballistics and trajectory options: "" when valid, else the wrong field, what it should
+  /// be and its value.
+  std::string validate() const;
+  bool valid() const { return validate().empty(); }
 };
 
 /// The law of a soil, derived on first use and kept for the process (keyed by the soil's
