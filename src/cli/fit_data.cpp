@@ -77,6 +77,16 @@ void validate(const FitDataArgs& args) {
   }
 }
 
+/// The files the fit reads, for refuse_overwriting_inputs.
+std::vector<NamedFile> input_files(const FitDataArgs& args) {
+  std::vector<NamedFile> inputs{{"--data", args.data_file}};
+  if (args.target != FitTarget::hydrostat) {
+    inputs.push_back({"--soil", soil_file_or_default(args.soil_file)});
+    inputs.push_back({"--imitator", imitator_file_or_default(args.imitator_file)});
+  }
+  return inputs;
+}
+
 /// --free names with their default bounds, then the --bound overrides.
 std::vector<FreeConstant> free_constants(const FitDataArgs& args, const ResistanceLaw& law,
                                          const Imitator& imitator) {
@@ -251,12 +261,7 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
   const std::string out_file =
       args.out_file.empty() ? default_data_fit_file(args.target, args.data_file) : args.out_file;
   check_output_file("--out", out_file);
-  std::vector<NamedFile> inputs{{"--data", args.data_file}};
-  if (args.target != FitTarget::hydrostat) {
-    inputs.push_back({"--soil", soil_file_or_default(args.soil_file)});
-    inputs.push_back({"--imitator", imitator_file_or_default(args.imitator_file)});
-  }
-  refuse_overwriting_inputs({{"--out", out_file}}, inputs);
+  refuse_overwriting_inputs({{"--out", out_file}}, input_files(args));
   LeastSquaresOptions options = fit_options(args);
 
   json record{{"kind", target_name(args.target)},
