@@ -158,9 +158,11 @@ TEST(CliOutputs, OutputThatIsAnInputIsRefused) {
     const fs::path input = dir / (c.output_option == "--plot" ? "in.svg" : "in.file");
     fs::copy_file(c.file, input);
     const std::string original = slurp(input);
-    fs::create_symlink(input.filename(), dir / "link");
-    fs::create_hard_link(input, dir / "hard");
-    for (const fs::path& out : {input, dir / "link", dir / "hard", dir / "." / input.filename()}) {
+    const std::string ext = input.extension().string();  // --plot takes .svg only
+    fs::create_symlink(input.filename(), dir / ("link" + ext));
+    fs::create_hard_link(input, dir / ("hard" + ext));
+    for (const fs::path& out :
+         {input, dir / ("link" + ext), dir / ("hard" + ext), dir / "." / input.filename()}) {
       SCOPED_TRACE(c.name + " as " + out.string());
       std::vector<std::string> args = with_output(c.args, out.string());
       for (std::string& a : args)
