@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -98,8 +99,11 @@ struct CapCalibrationOptions {
       return "global_evaluations: expected a budget > 0, got " + std::to_string(global_evaluations);
     if (local_evaluations < 0)
       return "local_evaluations: expected a budget >= 0, got " + std::to_string(local_evaluations);
-    if (!(std::isfinite(s1_weight) && s1_weight >= 0))
-      return "s1_weight: expected a finite weight >= 0, got " + std::to_string(s1_weight);
+    if (!(std::isfinite(s1_weight) && s1_weight >= 0)) {
+      std::ostringstream s;  // shortest form, as a message shows numbers (not "%f")
+      s << "s1_weight: expected a finite weight >= 0, got " << s1_weight;
+      return s.str();
+    }
     if (starts < 1 || starts > 1000)
       return "starts: expected 1 to 1000 starts, got " + std::to_string(starts);
     return "";
