@@ -7,12 +7,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 
+#include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/soil/soil_law.hpp"
@@ -49,7 +51,23 @@ nlohmann::ordered_json law_json(const SoilLaw& soil_law) {
 }
 
 void bad_option(const std::string& option, const std::string& expected, const std::string& got) {
-  throw std::invalid_argument(fmt::format("{}: expected {}, got {}", option, expected, got));
+  throw std::invalid_argument(
+      printable(fmt::format("{}: expected {}, got {}", option, expected, got)));
+}
+
+void throw_if_invalid(const std::string& why, const std::string& type,
+                      const std::vector<std::pair<std::string, std::string>>& fields) {
+  if (why.empty()) return;
+  for (const auto& [field, option] : fields) {
+    // "field: ..." or "field[i]: ..."
+    if (why.rfind(field, 0) != 0 || why.size() <= field.size()) continue;
+    const char next = why[field.size()];
+    if (next != ':' && next != '[') continue;
+    const auto colon = why.find(": ", field.size());
+    if (colon == std::string::npos) continue;
+    throw std::invalid_argument(printable(option + ": " + why.substr(colon + 2)));
+  }
+  throw std::invalid_argument(printable(type + "." + why));
 }
 
 void require_finite(const nlohmann::ordered_json& value, const std::string& where) {
@@ -93,6 +111,28 @@ void check_output_file(const std::string& option, const std::string& out_file) {
     bad_option(option, "a file in an existing folder",
                fmt::format("'{}' (no folder '{}')", out_file, folder.string()));
   }
+}
+
+void refuse_overwriting_inputs(const std::vector<NamedFile>& outputs,
+                               const std::vector<NamedFile>& inputs) {
+  for (const NamedFile& output : outputs) {
+    if (output.path.empty()) continue;
+    for (const NamedFile& input : inputs) {
+      if (input.path.empty() || !same_file(output.path, input.path)) continue;
+      bad_option(output.option, "a file that is not an input of the run",
+                 fmt::format("'{}', the same file as {} '{}' (it would be overwritten)",
+                             output.path, input.option, input.path));
+    }
+  }
+}
+
+const char* const kDefaultFitsDirHelp =
+    "fits/ in the working folder, or beside the data folder when SOILPEN_DATA_DIR is set";
+
+std::string default_fits_dir() {
+  const char* env = std::getenv("SOILPEN_DATA_DIR");
+  if (env != nullptr && *env != '\0') return (std::filesystem::path(env) / ".." / "fits").string();
+  return "fits";
 }
 
 std::string default_soil_file() {

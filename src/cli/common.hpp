@@ -4,6 +4,7 @@
 
 #include <iosfwd>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,6 +45,27 @@ nlohmann::ordered_json law_json(const SoilLaw& soil_law);
 [[noreturn]] void bad_option(const std::string& option, const std::string& expected,
                              const std::string& got);
 
+/// An options struct's validate() reason ("field: expected ..., got ...") under the name of
+/// the option that set the field: throws std::invalid_argument "--option: expected ..." for
+/// the first `fields` entry {field, option} the reason starts with, else "`type`.reason".
+/// Does nothing when `why` is empty (valid options).
+/// The reason a throwing validate() gives ("" when the options are valid), without its
+/// "Type." prefix, for throw_if_invalid.
+template <class Options>
+std::string validation_reason(const Options& options, const std::string& type) {
+  try {
+    options.validate();
+    return "";
+  } catch (const std::invalid_argument& e) {
+    std::string why = e.what();
+    if (why.rfind(type + ".", 0) == 0) why.erase(0, type.size() + 1);
+    return why;
+  }
+}
+
+void throw_if_invalid(const std::string& why, const std::string& type,
+                      const std::vector<std::pair<std::string, std::string>>& fields);
+
 /// Every number in `value` must be finite; a NaN or infinity in a result is a numerical
 /// failure, never something to print or record. `where` is the dotted key path for the
 /// message. Throws NumericalError otherwise.
@@ -58,6 +80,26 @@ nlohmann::ordered_json input_json(const std::string& path);
 /// `out_file` must be a file in an existing folder (checked before a long computation);
 /// throws std::invalid_argument naming `option` otherwise.
 void check_output_file(const std::string& option, const std::string& out_file);
+
+/// A file a run reads or writes, with the option that named it (for messages); an empty
+/// path is none.
+struct NamedFile {
+  std::string option;
+  std::string path;
+};
+
+/// Refuses an output that is the same file as an input of the run (same_file: through links,
+/// hard links and any spelling of the path), which writing would overwrite: throws
+/// std::invalid_argument (exit 2) naming both. Call it before any long computation.
+void refuse_overwriting_inputs(const std::vector<NamedFile>& outputs,
+                               const std::vector<NamedFile>& inputs);
+
+/// The folder of the fit records written by default: fits/ in the working folder, or, when
+/// SOILPEN_DATA_DIR is set, the fits/ folder beside that data folder (<data>/../fits, as in
+/// the project's tree).
+std::string default_fits_dir();
+/// How --help names default_fits_dir().
+extern const char* const kDefaultFitsDirHelp;
 
 /// The default soil, default_data_dir()/soils/dry_loose_sand.toml.
 std::string default_soil_file();

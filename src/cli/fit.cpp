@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -22,6 +23,7 @@
 #include "common.hpp"
 #include "soilpen/body/cap.hpp"
 #include "soilpen/body/imitator.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/soil/resistance_law.hpp"
 #include "soilpen/soil/soil.hpp"
@@ -29,9 +31,6 @@
 
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"
-#endif
-#ifndef SOILPEN_SOURCE_DIR
-#define SOILPEN_SOURCE_DIR "."
 #endif
 
 namespace soilpen::cli {
@@ -114,22 +113,13 @@ std::string cap_toml(const json& cap, const std::string& record_file, const std:
   return toml;
 }
 
+/// CapCalibrationOptions::validate's reason, under the name of the option that set the field.
 void validate(const FitCapArgs& args) {
-  if (!(std::isfinite(args.options.s1_weight) && args.options.s1_weight >= 0)) {
-    bad_option("--s1-weight", "a weight >= 0", fmt::format("{}", args.options.s1_weight));
-  }
-  if (args.options.global_evaluations <= 0) {
-    bad_option("--global-evals", "a number of evaluations > 0",
-               fmt::format("{}", args.options.global_evaluations));
-  }
-  if (args.options.starts < 1 || args.options.starts > 1000) {
-    bad_option("--starts", "a number of starts from 1 to 1000",
-               fmt::format("{}", args.options.starts));
-  }
-  if (args.options.local_evaluations < 0) {
-    bad_option("--local-evals", "a number of evaluations >= 0",
-               fmt::format("{}", args.options.local_evaluations));
-  }
+  throw_if_invalid(args.options.validate(), "CapCalibrationOptions",
+                   {{"global_evaluations", "--global-evals"},
+                    {"local_evaluations", "--local-evals"},
+                    {"s1_weight", "--s1-weight"},
+                    {"starts", "--starts"}});
 }
 
 /// The S1-S6 table and the runs at the study's velocities.
@@ -282,7 +272,7 @@ void print_text(std::ostream& out, const json& record, const Soil& soil, const I
 }  // namespace
 
 std::string default_cap_fit_file() {
-  return SOILPEN_SOURCE_DIR "/fits/cap_trainer.json";
+  return (std::filesystem::path(default_fits_dir()) / "cap_trainer.json").string();
 }
 
 void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
@@ -292,7 +282,11 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
   const std::string out_file = args.out_file.empty() ? default_cap_fit_file() : args.out_file;
   if (args.check_only && !args.out_file.empty())
     bad_option("--out", "no --out with --check (nothing is written)", args.out_file);
-  if (!args.check_only) check_output_file("--out", out_file);
+  if (!args.check_only) {
+    check_output_file("--out", out_file);
+    refuse_overwriting_inputs({{"--out", out_file}},
+                              {{"--soil", soil_file}, {"--imitator", imitator_file}});
+  }
 
   const Soil soil = read_soil(soil_file);
   const Imitator imitator = read_imitator(imitator_file);
@@ -398,30 +392,33 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
       "summary with a ready-to-paste [cap] table.");
   add_soil_option(*sub, a.soil_file);
   add_imitator_option(*sub, a.imitator_file, " with a [cap] table");
-  sub->add_option(
-         "--out", a.out_file,
-         "Record to write, in an existing folder (default: " + default_cap_fit_file() + ")")
+  add_option(
+      *sub, "--out", a.out_file,
+      std::string(
+          "Record to write, in an existing folder (default: <fits>/cap_trainer.json; <fits>: ") +
+          kDefaultFitsDirHelp + ")")
       ->type_name("FILE.json");
-  sub->add_option("--seed", a.options.seed,
-                  "Seed of the global stage (nlopt::srand); the same seed gives the same fit")
+  add_option(*sub, "--seed", a.options.seed,
+             "Seed of the global stage (nlopt::srand); the same seed gives the same fit")
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--global-evals", a.options.global_evaluations,
-                  "Evaluation budget of the global stage GN_CRS2_LM (> 0)")
+  add_option(*sub, "--global-evals", a.options.global_evaluations,
+             "Evaluation budget of the global stage GN_CRS2_LM (> 0)")
+      ->check(count_in(1, 100000000))
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--starts", a.options.starts,
-                  "Independent starts, seeds --seed, --seed + 1, ...; the lowest objective is "
-                  "kept (1 to 1000)")
+  add_option(*sub, "--starts", a.options.starts,
+             "Independent starts, seeds --seed, --seed + 1, ...; the lowest objective is "
+             "kept (1 to 1000)")
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--local-evals", a.options.local_evaluations,
-                  "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
+  add_option(*sub, "--local-evals", a.options.local_evaluations,
+             "Evaluation budget of the local polish LN_BOBYQA (>= 0; 0 skips it)")
       ->capture_default_str()
       ->type_name("N");
-  sub->add_option("--s1-weight", a.options.s1_weight,
-                  "Weight of S1 in the objective (S2-S6 weigh 1); S1 and S2 exclude each other "
-                  "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
+  add_option(*sub, "--s1-weight", a.options.s1_weight,
+             "Weight of S1 in the objective (S2-S6 weigh 1); S1 and S2 exclude each other "
+             "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
       ->capture_default_str()
       ->type_name("W");
   sub->add_flag("--interior-margins", a.options.interior_margins,
@@ -441,8 +438,8 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
   // The targets named in the help and in the message for a missing one are those registered.
   const std::string targets = join_names(subcommand_names(*fit));
   fit->description(
-      "Fit model constants and write a JSON provenance record to the project's fits/ folder. "
-      "Targets: " +
+      "Fit model constants and write a JSON provenance record (default: in a fits/ folder, "
+      "see --out). Targets: " +
       targets + ".");
   fit->callback([fit, targets] {
     if (!fit->get_subcommands().empty()) return;

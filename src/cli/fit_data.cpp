@@ -28,9 +28,6 @@
 #ifndef SOILPEN_VERSION
 #define SOILPEN_VERSION "unknown"
 #endif
-#ifndef SOILPEN_SOURCE_DIR
-#define SOILPEN_SOURCE_DIR "."
-#endif
 
 namespace soilpen::cli {
 
@@ -78,6 +75,16 @@ void validate(const FitDataArgs& args) {
   if (args.target != FitTarget::hydrostat && args.free.empty()) {
     bad_option("--free", "at least one constant to fit", "none");
   }
+}
+
+/// The files the fit reads, for refuse_overwriting_inputs.
+std::vector<NamedFile> input_files(const FitDataArgs& args) {
+  std::vector<NamedFile> inputs{{"--data", args.data_file}};
+  if (args.target != FitTarget::hydrostat) {
+    inputs.push_back({"--soil", soil_file_or_default(args.soil_file)});
+    inputs.push_back({"--imitator", imitator_file_or_default(args.imitator_file)});
+  }
+  return inputs;
 }
 
 /// --free names with their default bounds, then the --bound overrides.
@@ -243,8 +250,10 @@ void print_summary(std::ostream& out, const json& record, const LeastSquaresRepo
 }  // namespace
 
 std::string default_data_fit_file(FitTarget target, const std::string& data_file) {
-  return fmt::format("{}/fits/{}_{}.json", SOILPEN_SOURCE_DIR, target_name(target),
-                     std::filesystem::path(data_file).stem().string());
+  return (std::filesystem::path(default_fits_dir()) /
+          fmt::format("{}_{}.json", target_name(target),
+                      std::filesystem::path(data_file).stem().string()))
+      .string();
 }
 
 void run_fit_data(const FitDataArgs& args, std::ostream& out) {
@@ -252,6 +261,7 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
   const std::string out_file =
       args.out_file.empty() ? default_data_fit_file(args.target, args.data_file) : args.out_file;
   check_output_file("--out", out_file);
+  refuse_overwriting_inputs({{"--out", out_file}}, input_files(args));
   LeastSquaresOptions options = fit_options(args);
 
   json record{{"kind", target_name(args.target)},
@@ -409,50 +419,51 @@ void add_fit_data_targets(CLI::App& fit, const Invocation& invocation) {
     command->args.target = target;
     CLI::App* sub = fit.add_subcommand(name, description);
     FitDataArgs& a = command->args;
-    sub->add_option("--data", a.data_file, data_help)->required()->type_name("CSV");
-    sub->add_option("--out", a.out_file,
-                    "Record to write, in an existing folder (default: <source>/fits/" +
-                        std::string(name) + "_<data file stem>.json)")
+    add_option(*sub, "--data", a.data_file, data_help)->required()->type_name("CSV");
+    add_option(*sub, "--out", a.out_file,
+               "Record to write, in an existing folder (default: <fits>/" + std::string(name) +
+                   "_<data file stem>.json; <fits>: " + kDefaultFitsDirHelp + ")")
         ->type_name("FILE.json");
     if (target != FitTarget::hydrostat) {
       add_soil_option(*sub, a.soil_file);
       add_imitator_option(*sub, a.imitator_file);
-      sub->add_option("--free", a.free,
-                      "Constants to fit: static_Pa, inertial_B, linear_Pa_s_per_m, friction_soil")
+      add_option(*sub, "--free", a.free,
+                 "Constants to fit: static_Pa, inertial_B, linear_Pa_s_per_m, friction_soil")
           ->delimiter(',')
           ->capture_default_str()
           ->type_name("NAME[,NAME...]");
-      sub->add_option("--bound", a.bounds,
-                      "Bounds of a free constant, overriding the default (repeatable)")
+      add_option(*sub, "--bound", a.bounds,
+                 "Bounds of a free constant, overriding the default (repeatable)")
           ->type_name("NAME=LO:HI");
-      sub->add_option("--threads", a.threads, "Threads for the model's solves (1..256)")
+      add_option(*sub, "--threads", a.threads, "Threads for the model's solves (1..256)")
           ->capture_default_str()
           ->type_name("T");
       sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
     }
-    sub->add_option("--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
+    add_option(*sub, "--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
         ->capture_default_str();
-    sub->add_option("--local", a.local, "Local polish: bobyqa, cobyla, neldermead or sbplx")
+    add_option(*sub, "--local", a.local, "Local polish: bobyqa, cobyla, neldermead or sbplx")
         ->capture_default_str();
-    sub->add_option("--global-evals", a.global_evaluations,
-                    "Evaluation budget of the global stage (default: the target's)")
+    add_option(*sub, "--global-evals", a.global_evaluations,
+               "Evaluation budget of the global stage (default: the target's)")
+        ->check(count_in(1, 100000000))
         ->type_name("N");
-    sub->add_option("--local-evals", a.local_evaluations,
-                    "Evaluation budget of the local polish (default: the target's)")
+    add_option(*sub, "--local-evals", a.local_evaluations,
+               "Evaluation budget of the local polish (default: the target's)")
         ->type_name("N");
-    sub->add_option("--seed", a.seed, "Seed of the global stage and of the bootstrap")
+    add_option(*sub, "--seed", a.seed, "Seed of the global stage and of the bootstrap")
         ->capture_default_str()
         ->type_name("N");
-    sub->add_option("--bootstrap", a.bootstrap,
-                    "Bootstrap resamples (case resampling, warm-started refits; 0: none)")
+    add_option(*sub, "--bootstrap", a.bootstrap,
+               "Bootstrap resamples (case resampling, warm-started refits; 0: none)")
         ->capture_default_str()
         ->type_name("N");
     add_format_option(*sub, command->format, {"text", "json"});
     if (target == FitTarget::force) {
-      sub->add_option("--velocity", a.velocity_mps, "The shot's impact velocity, m/s")
+      add_option(*sub, "--velocity", a.velocity_mps, "The shot's impact velocity, m/s")
           ->required()
           ->type_name("V");
-      sub->add_option("--angle", a.angle_deg, "The shot's impact angle, degrees")
+      add_option(*sub, "--angle", a.angle_deg, "The shot's impact angle, degrees")
           ->required()
           ->type_name("DEG");
       sub->add_flag("--no-filter", command->no_filter,

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "common.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/flight/table.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/reliability/reliability.hpp"
@@ -21,6 +22,14 @@ namespace soilpen::cli {
 namespace {
 
 using json = nlohmann::json;
+
+/// A text cell of the CSV: quoted, an inner quote doubled (RFC 4180), control bytes escaped
+/// (printable), so that a soil or charge name cannot break or forge a row.
+std::string csv_text(const std::string& text) {
+  std::string cell = "\"";
+  for (const char c : printable(text)) cell += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return cell + "\"";
+}
 
 struct Column {
   const char* header;  // text/md header, with the unit
@@ -143,14 +152,10 @@ void run_table(const TableArgs& args, std::ostream& out) {
     throw std::invalid_argument("--format: expected text, csv, json or md, got " + args.format);
   TableOptions options;
   options.firing_angles_deg = args.angles_deg;
-  for (double a : args.angles_deg)
-    if (!(std::isfinite(a) && a > 0 && a < 90))
-      throw std::invalid_argument(
-          fmt::format("--angles: expected firing angles in (0, 90) deg, got {}", a));
-  if (!std::isfinite(args.target_height_m))
-    throw std::invalid_argument("--target-height-m: expected a finite height in m");
   options.target_height_m = args.target_height_m;
   options.trajectory.use_cap = args.use_cap;
+  throw_if_invalid(options.validate(), "TableOptions",
+                   {{"firing_angles_deg", "--angles"}, {"target_height_m", "--target-height-m"}});
 
   const std::string charges_file = args.charges_file.empty()
                                        ? (default_data_dir() / "charges.toml").string()
@@ -200,7 +205,7 @@ void run_table(const TableArgs& args, std::ostream& out) {
         const json& v = r.at(columns[j].key);
         out << (j ? "," : "");
         if (v.is_string())
-          out << '"' << v.get<std::string>() << '"';
+          out << csv_text(v.get<std::string>());
         else if (v.is_null())
           out << "";
         else if (v.is_boolean())
@@ -278,28 +283,30 @@ void add_table(CLI::App& app, const Invocation& invocation) {
       "table",
       "The charge x firing-angle (x soil) table: exterior ballistics to the ground, then the "
       "penetration with the cap at the impact speed and angle.");
-  sub->add_option("--charges", a.charges_file, "Charges TOML (default: <data>/charges.toml)")
+  add_option(*sub, "--charges", a.charges_file, "Charges TOML (default: <data>/charges.toml)")
       ->type_name("FILE");
-  sub->add_option("--angles", a.angles_deg, "Firing angles in degrees, in (0, 90), comma-separated")
+  add_option(*sub, "--angles", a.angles_deg,
+             "Firing angles in degrees, in (0, 90), comma-separated")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("DEG[,DEG...]");
-  sub->add_option("--soil", a.soil_files,
-                  "Soil TOML(s); several give one block of rows each (default: "
-                  "<data>/soils/dry_loose_sand.toml)")
+  add_option(*sub, "--soil", a.soil_files,
+             "Soil TOML(s); several give one block of rows each (default: "
+             "<data>/soils/dry_loose_sand.toml)")
       ->type_name("FILE ...");
   add_imitator_option(*sub, a.imitator_file);
-  sub->add_option("--target-height-m", a.target_height_m,
-                  "Height of the ground at the target relative to the muzzle, m")
+  add_option(*sub, "--target-height-m", a.target_height_m,
+             "Height of the ground at the target relative to the muzzle, m")
       ->capture_default_str()
       ->type_name("H");
-  sub->add_option("--spec", a.spec_file,
-                  "Uncertainty spec: adds P(initiation) per row (crude Monte Carlo)")
+  add_option(*sub, "--spec", a.spec_file,
+             "Uncertainty spec: adds P(initiation) per row (crude Monte Carlo)")
       ->type_name("FILE");
-  sub->add_option("--spec-samples", a.spec_samples, "Samples per row for --spec")
+  add_option(*sub, "--spec-samples", a.spec_samples, "Samples per row for --spec")
+      ->check(count_in(1, 100000000))
       ->capture_default_str();
-  sub->add_option("--seed", a.seed, "Philox key for --spec")->capture_default_str();
-  sub->add_option("--threads", a.threads, "Threads for --spec")->capture_default_str();
+  add_option(*sub, "--seed", a.seed, "Philox key for --spec")->capture_default_str();
+  add_option(*sub, "--threads", a.threads, "Threads for --spec")->capture_default_str();
   sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone, no cap columns");
   add_format_option(*sub, a.format, {"text", "csv", "json", "md"});
   add_young_options(sub, a.young);
