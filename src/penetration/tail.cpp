@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "penetration/trajectory_solve.hpp"
 
@@ -13,7 +14,8 @@ namespace soilpen::trajectory_detail {
 QuadraticTail::QuadraticTail(double c0, double c1, double c2, double mass, double drive)
     : gamma_(c2 / mass),
       b_(0.5 * c1 / c2),
-      s_((c0 - mass * drive) / c2 - b_ * b_),
+      alpha_over_gamma_((c0 - mass * drive) / c2),
+      s_(alpha_over_gamma_ - b_ * b_),
       k_(std::sqrt(std::abs(s_))) {}
 
 double QuadraticTail::flow_parameter(double tau) const {
@@ -33,6 +35,12 @@ double QuadraticTail::speed_after(double v0, double T) const {
 }
 
 double QuadraticTail::path_gain(double v0, double T, double tau) const {
+  const double x = gamma_ * k_ * tau;
+  if (s_ < 0 && x > 4) {  // saturation: the bounded form (tail.hpp)
+    const double r = (v0 + b_) / k_;
+    const double bounded = std::log((1 + r) + (1 - r) * std::exp(-2 * x)) - std::numbers::ln2;
+    return -alpha_over_gamma_ / (k_ + b_) * tau + bounded / gamma_;
+  }
   return (std::log1p((v0 + b_) * T) - 0.5 * std::log1p(s_ * T * T)) / gamma_ - b_ * tau;
 }
 

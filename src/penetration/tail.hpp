@@ -20,6 +20,14 @@ namespace soilpen::trajectory_detail {
 //   tau = atan(k T1)/(gamma k) (s > 0), atanh(k T1)/(gamma k) (s < 0, only if k T1 < 1: a
 // terminal speed k >= w1 is never passed), T1/gamma (s = 0). Exact for every sign of s; the
 // tan(x)/x-type ratios are evaluated by their series for small x, so s near 0 is stable.
+// Saturation (s < 0, x = gamma k tau large): 1 + s T^2 = 1 - tanh^2(x) cancels (its relative
+// error is ~eps cosh^2(x); tanh rounds to 1 from x ~ 19 on, where the path went negative or
+// NaN), so past x = 4 (where that error is 745 eps = 1.7e-13) the path is taken from the
+// equivalent
+//   ln(1 + w0 T) - ln(1 + s T^2)/2 = ln(cosh x + r sinh x)
+//                                  = x - ln 2 + ln((1 + r) + (1 - r) e^{-2x}),   r = w0/k,
+// in which every term is bounded, and x/gamma - b tau = (k - b) tau with the terminal speed
+//   k - b = -(alpha/gamma)/(k + b)   (k^2 - b^2 = -alpha/gamma, no difference of k and b).
 class QuadraticTail {
  public:
   QuadraticTail(double c0, double c1, double c2, double mass, double drive);
@@ -34,7 +42,7 @@ class QuadraticTail {
   double time_to(double v0, double v1, double& T1) const;
 
  private:
-  double gamma_, b_, s_, k_;
+  double gamma_, b_, alpha_over_gamma_, s_, k_;
 };
 
 }  // namespace soilpen::trajectory_detail
