@@ -35,6 +35,7 @@
 #include "penetration/planar_load.hpp"
 #include "soilpen/body/nose.hpp"
 #include "soilpen/errors.hpp"
+#include "soilpen/penetration/invariants.hpp"
 
 namespace soilpen {
 
@@ -515,6 +516,20 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
     run.integrate(adams, result);
   }
   run.assemble(result);
+  // The invariants (invariants.hpp) that apply: the deepest point of the body in the soil
+  // unless it left, path, soil work, energy balance (the tip's depth may fall and rise).
+  const Motion end = equations.motion(run.y_end);
+  ResultInvariants invariants;
+  invariants.model = "planar";
+  invariants.depth_m = result.depth_m + extreme_offset(segments_, end.sin_t, end.cos_t, +1);
+  invariants.depth_checked = !result.left_soil;
+  invariants.path_m = result.path_m;
+  invariants.soil_work_J = result.soil_work_J;
+  invariants.impact_energy_J = result.impact_energy_J;
+  invariants.gravity_work_J = result.gravity_work_J;
+  invariants.energy_balance_rel_error = result.energy_balance_rel_error;
+  invariants.energy_tolerance = energy_tolerance_for(options.rel_tol);
+  check_invariants(invariants);
   return result;
 }
 

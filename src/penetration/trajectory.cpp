@@ -14,6 +14,7 @@
 #include "numerics/option_check.hpp"
 #include "penetration/trajectory_solve.hpp"
 #include "soilpen/errors.hpp"
+#include "soilpen/penetration/invariants.hpp"
 
 namespace soilpen {
 
@@ -160,6 +161,17 @@ TrajectoryResult TrajectorySolve::run() {
   }
   assemble();
   filter_and_history();
+  ResultInvariants invariants;
+  invariants.model = "trajectory";
+  invariants.depth_m = result_.depth_m;
+  invariants.path_m = result_.path_m;
+  invariants.soil_work_J = result_.soil_work_J;
+  invariants.impact_energy_J = result_.impact_energy_J;
+  invariants.gravity_work_J = result_.gravity_work_J;
+  invariants.energy_balance_rel_error = result_.energy_balance_rel_error;
+  invariants.energy_tolerance = energy_tolerance_for(options_.rel_tol);
+  invariants.path_samples = path_samples_;
+  check_invariants(invariants);
   return std::move(result_);
 }
 

@@ -169,7 +169,8 @@ class PlanarModel {
   PlanarModel(const Imitator& imitator, const ResistanceLaw& law);
   /// Impact at the first contact of the body with the surface, the velocity along the axis,
   /// no pitch rate. Throws std::invalid_argument for invalid conditions/options and
-  /// NumericalError when the integrator fails or the step bound is hit.
+  /// NumericalError when the integrator fails or the step bound is hit. Every result is checked
+  /// against the invariants of invariants.hpp (NumericalError naming the one violated).
   PlanarResult solve(const ImpactConditions& impact, const PlanarOptions& options = {}) const;
 
   /// The soil load at a state (the ODE's force), with the options' discretisation.

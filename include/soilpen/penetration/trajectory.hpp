@@ -146,7 +146,8 @@ class PenetrationModel {
   /// Throws std::invalid_argument for another nose shape, an invalid law or mass <= 0.
   PenetrationModel with_imitator(const Imitator& imitator, const ResistanceLaw& law) const;
   /// Throws std::invalid_argument for invalid conditions/options, NumericalError when the
-  /// integrator fails or the step bound is hit.
+  /// integrator fails or the step bound is hit. Every result is checked
+  /// against the invariants of invariants.hpp (NumericalError naming the one violated).
   TrajectoryResult solve(const ImpactConditions& impact,
                          const TrajectoryOptions& options = {}) const;
 
