@@ -33,6 +33,7 @@
 #include "numerics/option_check.hpp"
 #include "penetration/planar_bdf.hpp"
 #include "penetration/planar_load.hpp"
+#include "penetration/sample_bound.hpp"
 #include "soilpen/body/nose.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/penetration/invariants.hpp"
@@ -71,6 +72,7 @@ void PlanarOptions::validate() const {
   detail::require_option(std::isfinite(abs_tol_scale) && abs_tol_scale > 0, type, "abs_tol_scale",
                          abs_tol_scale, "finite and > 0");
   detail::require_option(max_steps > 0, type, "max_steps", max_steps, "> 0");
+  detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   detail::require_option(std::isfinite(sample_rate_hz) && sample_rate_hz > 0, type,
                          "sample_rate_hz", sample_rate_hz, "finite and > 0 Hz");
 }
@@ -396,6 +398,8 @@ struct PlanarRun {
         double ys[kDim];
         for (double ts = dt * static_cast<double>(result.history.size()); ts <= step.t; ts += dt) {
           solver.interpolate(ts, ys);
+          detail::check_sample_bound(result.history.size(), options.max_samples, options.t_max_s,
+                                     options.sample_rate_hz);
           result.history.push_back(equations.sample(ts, ys, x_tip0));
           peak = std::max(
               peak, std::hypot(result.history.back().force_x_N, result.history.back().force_z_N));

@@ -5,6 +5,7 @@
 #include <limits>
 #include <span>
 
+#include "penetration/sample_bound.hpp"
 #include "penetration/trajectory_solve.hpp"
 #include "soilpen/penetration/filter.hpp"
 
@@ -14,7 +15,9 @@ void TrajectorySolve::reserve_samples() {
   if (cap_ && options_.stop_when_cap_settled) return;
   // The grid up to t_max and the stop sample (growing by push_back costs ~8 reallocations
   // of each history at the default 20 ms and 10 kHz).
-  const auto expected = static_cast<std::size_t>(std::min(options_.t_max_s / dt_, 1e6)) + 2;
+  // Up to 65538 samples in advance (6.5 s at 10 kHz); a longer run grows the vectors.
+  const auto expected = static_cast<std::size_t>(
+      std::min({options_.t_max_s / dt_ + 2, static_cast<double>(options_.max_samples), 65538.0}));
   for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_})
     h->reserve(expected);
   if (cap_)
@@ -22,6 +25,9 @@ void TrajectorySolve::reserve_samples() {
 }
 
 void TrajectorySolve::record(double t, const double* y) {
+  if (!stop_when_settled_)
+    detail::check_sample_bound(t_samples_.size(), options_.max_samples, options_.t_max_s,
+                               options_.sample_rate_hz);
   t_samples_.push_back(t);
   path_samples_.push_back(y[kPath]);
   speed_samples_.push_back(y[kSpeed]);

@@ -33,6 +33,7 @@ void TrajectoryOptions::validate() const {
                          gravity_mps2, "finite and >= 0 m/s^2");
   detail::require_option(rel_tol > 0 && rel_tol <= 1e-4, type, "rel_tol", rel_tol, "in (0, 1e-4]");
   detail::require_option(max_steps > 0, type, "max_steps", max_steps, "> 0");
+  detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   filter.validate();
   detail::require_option(std::isfinite(sample_rate_hz) && sample_rate_hz >= 10 * filter.cfc, type,
                          "sample_rate_hz", sample_rate_hz,

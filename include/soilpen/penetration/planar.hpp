@@ -91,6 +91,10 @@ struct PlanarOptions {
   double abs_tol_scale = 1;
   long max_steps = 200000;       ///< bound on integrator steps per solve (never hang)
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
+  /// Bound on the history's samples (>= 2; 2e6 is 200 s at 10 kHz, 80 bytes a sample): a
+  /// recorded run that has not stopped when it is reached fails with std::invalid_argument
+  /// (exit code 2) naming t_max_s (--t-max) and the bound. No effect without record_history.
+  long max_samples = 2000000;
   bool record_history = false;
   PlanarIntegrator integrator = PlanarIntegrator::automatic;
   /// Throws std::invalid_argument naming the first field out of its range (and the range).

@@ -52,6 +52,15 @@ struct TrajectoryOptions {
   /// for >= 10 x CFC); the filter's coefficients are computed for the rate used.
   double sample_rate_hz = 10e3;
   CfcFilterOptions filter;
+  /// Bound on the fixed-rate samples a solve keeps (>= 2): 2e6 is 200 s at 10 kHz, 32 bytes
+  /// a sample (56 with the cap) and 88 more in the history when it is recorded. The samples
+  /// feed the CFC-filtered peak force and the history; a run that has not stopped when the
+  /// bound is reached fails with std::invalid_argument (exit code 2) naming t_max_s
+  /// (--t-max) and the bound: decimating would break the filter's sampling requirement
+  /// (>= 10 x CFC), and a run that long is a slow sinking at the terminal speed whose end
+  /// state is wanted without a history. Not applied with stop_when_cap_settled, which keeps
+  /// no history.
+  long max_samples = 2000000;
   bool record_history = false;  ///< keep the sampled history in the result
   bool use_cap = true;          ///< false: the rigid nose alone, even if a cap is given
   /// Once the nose is fully embedded (and a cap no longer crushes) the force depends on the
