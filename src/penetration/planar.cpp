@@ -387,6 +387,8 @@ struct PlanarRun {
   void integrate(Solver& solver, PlanarResult& result) {
     const double dt = 1.0 / options.sample_rate_hz;
     solver.reset(0.0, y0, equations.rhs_function(), equations.roots_function(), ode);
+    std::size_t grid_samples = 1;  // the grid's samples so far (the first at t = 0)
+    double last_grid_t = 0;
     long steps = 0;
     bool done = false;
     while (!done) {
@@ -394,20 +396,23 @@ struct PlanarRun {
         throw NumericalError("planar trajectory: more than " + std::to_string(options.max_steps) +
                              " integrator steps before a stop event");
       const auto step = solver.step(options.t_max_s);
-      if (options.record_history) {
-        double ys[kDim];
-        for (double ts = dt * static_cast<double>(result.history.size()); ts <= step.t; ts += dt) {
-          solver.interpolate(ts, ys);
-          detail::check_sample_bound(result.history.size(), options.max_samples, options.t_max_s,
-                                     options.sample_rate_hz);
-          result.history.push_back(equations.sample(ts, ys, x_tip0));
-          peak = std::max(
-              peak, std::hypot(result.history.back().force_x_N, result.history.back().force_z_N));
-        }
+      // The fixed-rate grid in (t, step.t]: the peak force from it (and the step ends) with
+      // or without the history, so that both report the same peak.
+      double ys[kDim];
+      for (double ts = dt * static_cast<double>(grid_samples); ts <= step.t; ts += dt) {
+        solver.interpolate(ts, ys);
+        const PlanarSample sample = equations.sample(ts, ys, x_tip0);
+        ++grid_samples;
+        last_grid_t = ts;
+        peak = std::max(peak, std::hypot(sample.force_x_N, sample.force_z_N));
+        if (!options.record_history) continue;
+        detail::check_sample_bound(result.history.size(), options.max_samples, options.t_max_s,
+                                   options.sample_rate_hz);
+        result.history.push_back(sample);
       }
       t = step.t;
       const double* y = solver.state();
-      if (options.record_history) peak = std::max(peak, equations.force_magnitude(y));
+      peak = std::max(peak, equations.force_magnitude(y));
       max_depth = std::max(max_depth, equations.tip_depth(equations.motion(y)));
       if (step.root_found) {
         const auto& dir = step.root_direction;
@@ -434,7 +439,7 @@ struct PlanarRun {
     }
     std::copy(solver.state(), solver.state() + kDim, y_end);
     result.steps = steps;
-    if (options.record_history && t > result.history.back().t_s + 1e-6 * dt)
+    if (options.record_history && t > last_grid_t + 1e-6 * dt)
       result.history.push_back(equations.sample(t, y_end, x_tip0));
   }
 
@@ -507,7 +512,7 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
   if (options.record_history) result.history.push_back(equations.sample(0.0, run.y0, run.x_tip0));
   std::copy(run.y0, run.y0 + kDim, run.y_end);
   run.max_depth = z_tip0;
-  run.peak = options.record_history ? equations.force_magnitude(run.y0) : 0.0;
+  run.peak = equations.force_magnitude(run.y0);
   if (impact.velocity_mps <= options.stop_velocity_mps) {
     run.reason = PlanarStop::stop_velocity;
   } else if (options.integrator == PlanarIntegrator::bdf ||

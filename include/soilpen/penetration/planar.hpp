@@ -153,7 +153,9 @@ struct PlanarResult {
   double gravity_work_J = 0;
   /// |impact energy + gravity work - soil work - final kinetic energy| / impact energy
   double energy_balance_rel_error = 0;
-  double peak_force_N = 0;  ///< |F| at the steps and samples; only with record_history (else 0)
+  /// |F| at the step ends and on the sample_rate_hz grid (the same with and without the
+  /// history)
+  double peak_force_N = 0;
   PlanarStop stop_reason = PlanarStop::stop_velocity;
   bool left_soil = false;      ///< came out through the surface
   bool broached = false;       ///< left the soil after having been fully below the surface

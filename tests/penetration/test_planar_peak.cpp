@@ -1,0 +1,63 @@
+// The planar model's peak force, computed with or without the history.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "soilpen/body/imitator.hpp"
+#include "soilpen/errors.hpp"
+#include "soilpen/io/io.hpp"
+#include "soilpen/penetration/invariants.hpp"
+#include "soilpen/penetration/planar.hpp"
+#include "soilpen/penetration/trajectory.hpp"
+#include "soilpen/soil/soil.hpp"
+#include "soilpen/soil/soil_law.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using soilpen::ImpactConditions;
+using soilpen::NumericalError;
+using soilpen::ResultInvariants;
+using soilpen::TrajectoryOptions;
+using soilpen::TrajectoryResult;
+
+const soilpen::ResistanceLaw& dry_sand() {
+  static const soilpen::ResistanceLaw law =
+      soilpen::derive_soil_law(
+          soilpen::read_soil(soilpen::default_data_dir() / "soils" / "dry_loose_sand.toml"))
+          .law;
+  return law;
+}
+
+soilpen::Imitator trainer() {
+  return soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
+}
+// The planar model's peak force comes from the step ends and the sample grid whether or not
+// the history is kept: the same value both ways, and not 0.
+TEST(PlanarPeakForce, ThePeakIsTheSameWithAndWithoutTheHistory) {
+  const soilpen::PlanarModel model(trainer(), dry_sand());
+  for (const double angle : {45.0, 90.0}) {
+    soilpen::PlanarOptions o;
+    const soilpen::PlanarResult bare = model.solve({45, angle}, o);
+    o.record_history = true;
+    const soilpen::PlanarResult kept = model.solve({45, angle}, o);
+    EXPECT_GT(bare.peak_force_N, 1000) << angle;
+    EXPECT_EQ(bare.peak_force_N, kept.peak_force_N) << angle;
+    double from_history = 0;
+    for (const auto& s : kept.history)
+      from_history = std::max(from_history, std::hypot(s.force_x_N, s.force_z_N));
+    EXPECT_GE(kept.peak_force_N, from_history) << angle;
+    EXPECT_LE(kept.peak_force_N, 1.05 * from_history) << angle;
+  }
+  const auto run = soilpen::test::run_cli(
+      {"simulate", "--velocity", "45", "--angle", "60", "--model", "planar", "--format", "json"});
+  ASSERT_EQ(run.status, 0) << soilpen::test::describe(run);
+  EXPECT_EQ(run.out.find("\"peak_force_N\": 0.0"), std::string::npos) << run.out;
+}
+
+}  // namespace
