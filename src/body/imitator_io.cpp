@@ -21,6 +21,7 @@
 #include "io/toml_reader.hpp"
 #include "soilpen/body/cap.hpp"
 #include "soilpen/body/imitator.hpp"
+#include "soilpen/body/nose.hpp"
 
 namespace soilpen {
 
@@ -183,9 +184,9 @@ CapSpec read_cap(const TableReader& cap, double body_diameter_mm) {
   return spec;
 }
 
-/// The [drag] table: aerodynamic drag for the exterior ballistics (include/soilpen/body/imitator.hpp,
-/// data/imitators/README.md). The reference area defaults to 0, meaning the calibre's
-/// cross-section pi d^2/4.
+/// The [drag] table: aerodynamic drag for the exterior ballistics
+/// (include/soilpen/body/imitator.hpp, data/imitators/README.md). The reference area defaults to 0,
+/// meaning the calibre's cross-section pi d^2/4.
 DragSpec read_drag(const TableReader& drag) {
   drag.reject_unknown_keys({"drag_coefficient", "reference_area_mm2", "air_density_kg_m3"});
   DragSpec spec;
@@ -198,6 +199,41 @@ DragSpec read_drag(const TableReader& drag) {
   spec.air_density_kg_m3 =
       drag.number("air_density_kg_m3", "a finite number >= 0 in kg/m^3", non_negative);
   return spec;
+}
+
+// The nose must fit in the body: the planar model's body is the nose followed by a cylinder
+// to the overall length, and the 1-D model's nose is wetted up to its full length. The key
+// named is the one that sets the nose's length (crh, cone_length_mm, the last profile point;
+// the shape for a hemisphere, whose nose is a radius long).
+void check_nose_fits(const TableReader& root, const TableReader& nose, const Imitator& imitator) {
+  const double nose_mm = NoseGeometry(imitator, 8).nose_length_m() / kMm;
+  const double length_mm = imitator.length_m / kMm;
+  if (nose_mm <= length_mm) return;
+  std::string_view key = "shape";
+  switch (imitator.nose.shape) {
+    case NoseShape::ogive:
+      key = "crh";
+      break;
+    case NoseShape::cone:
+      key = "cone_length_mm";
+      break;
+    case NoseShape::tabulated:
+      key = "profile_mm";
+      break;
+    case NoseShape::hemisphere:
+    case NoseShape::flat:
+      break;
+  }
+  const toml::node* node = nose.find(key);
+  const toml::node* length_node = root.find("length_mm");
+  int line = node ? line_of(*node) : nose.line();
+  if (imitator.nose.shape == NoseShape::tabulated && node && node->as_array() &&
+      !node->as_array()->empty())
+    line = line_of(node->as_array()->back());
+  nose.fail(line, key,
+            fmt::format("a nose no longer than the body: the nose is {:g} mm long, the overall "
+                        "length_mm = {:g} mm (line {})",
+                        nose_mm, length_mm, length_node ? line_of(*length_node) : 0));
 }
 
 }  // namespace
@@ -268,6 +304,7 @@ Imitator read_imitator(const fs::path& path) {
       profile.table = read_profile(nose, diameter_mm / 2);
       break;
   }
+  check_nose_fits(root, nose, imitator);
 
   if (const toml::table* cap = root.optional_table("cap")) {
     imitator.cap = read_cap(root.sub(*cap, "cap"), diameter_mm);
