@@ -35,9 +35,11 @@ void TrajectoryOptions::validate() const {
   detail::require_option(max_steps > 0, type, "max_steps", max_steps, "> 0");
   detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   filter.validate();
-  detail::require_option(std::isfinite(sample_rate_hz) && sample_rate_hz >= 10 * filter.cfc, type,
-                         "sample_rate_hz", sample_rate_hz,
-                         fmt::format("finite and >= 10 x filter.cfc = {} Hz", 10 * filter.cfc));
+  // The range names the filter's class: formatted only when the check fails (validate() runs
+  // on every solve).
+  if (!(std::isfinite(sample_rate_hz) && sample_rate_hz >= 10 * filter.cfc))
+    detail::require_option(false, type, "sample_rate_hz", sample_rate_hz,
+                           fmt::format("finite and >= 10 x filter.cfc = {} Hz", 10 * filter.cfc));
   detail::require_option(!(stop_when_cap_settled && record_history), type, "stop_when_cap_settled",
                          stop_when_cap_settled,
                          "false when record_history is set (a settled stop keeps no history)");
