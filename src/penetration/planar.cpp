@@ -33,8 +33,10 @@
 #include "numerics/option_check.hpp"
 #include "penetration/planar_bdf.hpp"
 #include "penetration/planar_load.hpp"
+#include "penetration/sample_bound.hpp"
 #include "soilpen/body/nose.hpp"
 #include "soilpen/errors.hpp"
+#include "soilpen/penetration/invariants.hpp"
 
 namespace soilpen {
 
@@ -70,6 +72,7 @@ void PlanarOptions::validate() const {
   detail::require_option(std::isfinite(abs_tol_scale) && abs_tol_scale > 0, type, "abs_tol_scale",
                          abs_tol_scale, "finite and > 0");
   detail::require_option(max_steps > 0, type, "max_steps", max_steps, "> 0");
+  detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   detail::require_option(std::isfinite(sample_rate_hz) && sample_rate_hz > 0, type,
                          "sample_rate_hz", sample_rate_hz, "finite and > 0 Hz");
 }
@@ -384,6 +387,8 @@ struct PlanarRun {
   void integrate(Solver& solver, PlanarResult& result) {
     const double dt = 1.0 / options.sample_rate_hz;
     solver.reset(0.0, y0, equations.rhs_function(), equations.roots_function(), ode);
+    std::size_t grid_samples = 1;  // the grid's samples so far (the first at t = 0)
+    double last_grid_t = 0;
     long steps = 0;
     bool done = false;
     while (!done) {
@@ -391,18 +396,23 @@ struct PlanarRun {
         throw NumericalError("planar trajectory: more than " + std::to_string(options.max_steps) +
                              " integrator steps before a stop event");
       const auto step = solver.step(options.t_max_s);
-      if (options.record_history) {
-        double ys[kDim];
-        for (double ts = dt * static_cast<double>(result.history.size()); ts <= step.t; ts += dt) {
-          solver.interpolate(ts, ys);
-          result.history.push_back(equations.sample(ts, ys, x_tip0));
-          peak = std::max(
-              peak, std::hypot(result.history.back().force_x_N, result.history.back().force_z_N));
-        }
+      // The fixed-rate grid in (t, step.t]: the peak force from it (and the step ends) with
+      // or without the history, so that both report the same peak.
+      double ys[kDim];
+      for (double ts = dt * static_cast<double>(grid_samples); ts <= step.t; ts += dt) {
+        solver.interpolate(ts, ys);
+        const PlanarSample sample = equations.sample(ts, ys, x_tip0);
+        ++grid_samples;
+        last_grid_t = ts;
+        peak = std::max(peak, std::hypot(sample.force_x_N, sample.force_z_N));
+        if (!options.record_history) continue;
+        detail::check_sample_bound(result.history.size(), options.max_samples, options.t_max_s,
+                                   options.sample_rate_hz);
+        result.history.push_back(sample);
       }
       t = step.t;
       const double* y = solver.state();
-      if (options.record_history) peak = std::max(peak, equations.force_magnitude(y));
+      peak = std::max(peak, equations.force_magnitude(y));
       max_depth = std::max(max_depth, equations.tip_depth(equations.motion(y)));
       if (step.root_found) {
         const auto& dir = step.root_direction;
@@ -429,7 +439,7 @@ struct PlanarRun {
     }
     std::copy(solver.state(), solver.state() + kDim, y_end);
     result.steps = steps;
-    if (options.record_history && t > result.history.back().t_s + 1e-6 * dt)
+    if (options.record_history && t > last_grid_t + 1e-6 * dt)
       result.history.push_back(equations.sample(t, y_end, x_tip0));
   }
 
@@ -502,7 +512,7 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
   if (options.record_history) result.history.push_back(equations.sample(0.0, run.y0, run.x_tip0));
   std::copy(run.y0, run.y0 + kDim, run.y_end);
   run.max_depth = z_tip0;
-  run.peak = options.record_history ? equations.force_magnitude(run.y0) : 0.0;
+  run.peak = equations.force_magnitude(run.y0);
   if (impact.velocity_mps <= options.stop_velocity_mps) {
     run.reason = PlanarStop::stop_velocity;
   } else if (options.integrator == PlanarIntegrator::bdf ||
@@ -515,6 +525,20 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
     run.integrate(adams, result);
   }
   run.assemble(result);
+  // The invariants (invariants.hpp) that apply: the deepest point of the body in the soil
+  // unless it left, path, soil work, energy balance (the tip's depth may fall and rise).
+  const Motion end = equations.motion(run.y_end);
+  ResultInvariants invariants;
+  invariants.model = "planar";
+  invariants.depth_m = result.depth_m + extreme_offset(segments_, end.sin_t, end.cos_t, +1);
+  invariants.depth_checked = !result.left_soil;
+  invariants.path_m = result.path_m;
+  invariants.soil_work_J = result.soil_work_J;
+  invariants.impact_energy_J = result.impact_energy_J;
+  invariants.gravity_work_J = result.gravity_work_J;
+  invariants.energy_balance_rel_error = result.energy_balance_rel_error;
+  invariants.energy_tolerance = energy_tolerance_for(options.rel_tol);
+  check_invariants(invariants);
   return result;
 }
 

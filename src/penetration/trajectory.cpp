@@ -14,6 +14,7 @@
 #include "numerics/option_check.hpp"
 #include "penetration/trajectory_solve.hpp"
 #include "soilpen/errors.hpp"
+#include "soilpen/penetration/invariants.hpp"
 
 namespace soilpen {
 
@@ -32,10 +33,13 @@ void TrajectoryOptions::validate() const {
                          gravity_mps2, "finite and >= 0 m/s^2");
   detail::require_option(rel_tol > 0 && rel_tol <= 1e-4, type, "rel_tol", rel_tol, "in (0, 1e-4]");
   detail::require_option(max_steps > 0, type, "max_steps", max_steps, "> 0");
+  detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   filter.validate();
-  detail::require_option(std::isfinite(sample_rate_hz) && sample_rate_hz >= 10 * filter.cfc, type,
-                         "sample_rate_hz", sample_rate_hz,
-                         fmt::format("finite and >= 10 x filter.cfc = {} Hz", 10 * filter.cfc));
+  // The range names the filter's class: formatted only when the check fails (validate() runs
+  // on every solve).
+  if (!(std::isfinite(sample_rate_hz) && sample_rate_hz >= 10 * filter.cfc))
+    detail::require_option(false, type, "sample_rate_hz", sample_rate_hz,
+                           fmt::format("finite and >= 10 x filter.cfc = {} Hz", 10 * filter.cfc));
   detail::require_option(!(stop_when_cap_settled && record_history), type, "stop_when_cap_settled",
                          stop_when_cap_settled,
                          "false when record_history is set (a settled stop keeps no history)");
@@ -160,6 +164,17 @@ TrajectoryResult TrajectorySolve::run() {
   }
   assemble();
   filter_and_history();
+  ResultInvariants invariants;
+  invariants.model = "trajectory";
+  invariants.depth_m = result_.depth_m;
+  invariants.path_m = result_.path_m;
+  invariants.soil_work_J = result_.soil_work_J;
+  invariants.impact_energy_J = result_.impact_energy_J;
+  invariants.gravity_work_J = result_.gravity_work_J;
+  invariants.energy_balance_rel_error = result_.energy_balance_rel_error;
+  invariants.energy_tolerance = energy_tolerance_for(options_.rel_tol);
+  invariants.path_samples = path_samples_;
+  check_invariants(invariants);
   return std::move(result_);
 }
 

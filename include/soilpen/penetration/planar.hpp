@@ -91,6 +91,10 @@ struct PlanarOptions {
   double abs_tol_scale = 1;
   long max_steps = 200000;       ///< bound on integrator steps per solve (never hang)
   double sample_rate_hz = 10e3;  ///< history rate (when recorded)
+  /// Bound on the history's samples (>= 2; 2e6 is 200 s at 10 kHz, 80 bytes a sample): a
+  /// recorded run that has not stopped when it is reached fails with std::invalid_argument
+  /// (exit code 2) naming t_max_s (--t-max) and the bound. No effect without record_history.
+  long max_samples = 2000000;
   bool record_history = false;
   PlanarIntegrator integrator = PlanarIntegrator::automatic;
   /// Throws std::invalid_argument naming the first field out of its range (and the range).
@@ -149,7 +153,9 @@ struct PlanarResult {
   double gravity_work_J = 0;
   /// |impact energy + gravity work - soil work - final kinetic energy| / impact energy
   double energy_balance_rel_error = 0;
-  double peak_force_N = 0;  ///< |F| at the steps and samples; only with record_history (else 0)
+  /// |F| at the step ends and on the sample_rate_hz grid (the same with and without the
+  /// history)
+  double peak_force_N = 0;
   PlanarStop stop_reason = PlanarStop::stop_velocity;
   bool left_soil = false;      ///< came out through the surface
   bool broached = false;       ///< left the soil after having been fully below the surface
@@ -169,7 +175,8 @@ class PlanarModel {
   PlanarModel(const Imitator& imitator, const ResistanceLaw& law);
   /// Impact at the first contact of the body with the surface, the velocity along the axis,
   /// no pitch rate. Throws std::invalid_argument for invalid conditions/options and
-  /// NumericalError when the integrator fails or the step bound is hit.
+  /// NumericalError when the integrator fails or the step bound is hit. Every result is checked
+  /// against the invariants of invariants.hpp (NumericalError naming the one violated).
   PlanarResult solve(const ImpactConditions& impact, const PlanarOptions& options = {}) const;
 
   /// The soil load at a state (the ODE's force), with the options' discretisation.
