@@ -9,6 +9,7 @@
 #include <map>
 #include <numeric>
 #include <tuple>
+#include <utility>
 
 #include "numerics/sampling.hpp"
 #include "soilpen/errors.hpp"
@@ -72,7 +73,10 @@ TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
   planar.rel_tol = 1e-6;
   planar.abs_tol_scale = 100;
   planar.rings = 4;
-  planar.stop_velocity_mps = options.stop_velocity_mps;
+  // The planar model stops at a speed > 0. At rest (stop velocity 0) it stops at 0.02 m/s:
+  // under a static resistance R A >= 1 kN on a few kilograms (deceleration >= ~100 m/s^2)
+  // the remaining travel is v^2 / (2 a) <= 2e-6 m, far below any depth noise.
+  planar.stop_velocity_mps = std::max(options.stop_velocity_mps, 0.02);
   planar.t_max_s = options.t_max_s;
   planar.gravity_mps2 = options.gravity_mps2;
   planar.record_history = options.record_history;
@@ -203,6 +207,46 @@ ResidualTrend trend(const std::string& name, const std::vector<double>& x,
     t.p_value = 1;  // a covariate with no spread: no trend can be tested
   }
   return t;
+}
+
+std::vector<ResidualTrend> residual_trends(const DiagnosisData& data,
+                                           const std::vector<double>& residual,
+                                           const std::vector<double>& predicted,
+                                           std::vector<std::string>* skipped) {
+  const auto& rows = data.observations.rows;
+  std::vector<std::pair<std::string, std::vector<double>>> columns{
+      {"velocity_mps", {}}, {"angle_deg", {}}, {"predicted_depth_m", predicted}};
+  for (const Observation& o : rows) {
+    columns[0].second.push_back(o.velocity_mps);
+    columns[1].second.push_back(o.angle_deg);
+  }
+  for (const std::string& name : data.observations.covariate_names) {
+    std::vector<double> x;
+    for (const Observation& o : rows) x.push_back(o.covariates.at(name));
+    columns.emplace_back(name, std::move(x));
+  }
+  std::vector<ResidualTrend> trends;
+  for (const auto& [name, x] : columns) {
+    const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+    // No spread, no slope: the regression is singular (a single-angle drop test).
+    if (x.empty() || !(*hi - *lo > 1e-9 * std::max({1.0, std::abs(*lo), std::abs(*hi)}))) {
+      if (skipped) skipped->push_back(name);
+      continue;
+    }
+    trends.push_back(trend(name, x, residual));
+  }
+  // Holm (1979): the i-th smallest of m p-values times (m - i), made monotone, capped at 1.
+  std::vector<std::size_t> order(trends.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return trends[a].p_value < trends[b].p_value; });
+  double running = 0;
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    const double m = static_cast<double>(order.size() - r);
+    running = std::max(running, std::min(1.0, m * trends[order[r]].p_value));
+    trends[order[r]].p_holm = running;
+  }
+  return trends;
 }
 
 /// The size of a candidate without constants of its own (oblique_rotation): the vertical

@@ -73,6 +73,14 @@ void score(CandidateResult& r, std::size_t n_depths);
 ResidualTrend trend(const std::string& name, const std::vector<double>& x,
                     const std::vector<double>& residual);
 
+/// Trends of `residual` against velocity, angle, `predicted` depth and every covariate of the
+/// file, Holm-corrected together (p_holm). A covariate that does not vary in the data is
+/// skipped: its name is appended to `skipped` (when given).
+std::vector<ResidualTrend> residual_trends(const DiagnosisData& data,
+                                           const std::vector<double>& residual,
+                                           const std::vector<double>& predicted,
+                                           std::vector<std::string>* skipped = nullptr);
+
 /// The size of a candidate without constants of its own (oblique_rotation): the vertical
 /// depth of the extended model over the straight model's at the shallowest angle of the
 /// data and their mean velocity, at the fitted R and B; its 95 % interval by the delta

@@ -15,10 +15,15 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "soilpen/diagnosis/gp.hpp"
+#include "soilpen/diagnosis/noise.hpp"
 #include "soilpen/diagnosis/synthetic.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/fitting/observations.hpp"
@@ -75,6 +80,14 @@ const std::vector<std::string>& candidate_names();
 /// Throws std::invalid_argument naming the known causes for an unknown name.
 std::unique_ptr<Candidate> make_candidate(const std::string& name);
 
+struct ResidualTrend {
+  std::string covariate;
+  double slope = 0;    ///< of the baseline's depth residual (observed - predicted) per unit
+  double p_value = 1;  ///< two-sided, t test of slope = 0
+  double p_holm = 1;   ///< Holm-corrected over the trends tested together
+  int n = 0;
+};
+
 struct CandidateResult {
   std::string name;
   bool fitted = false;
@@ -90,13 +103,13 @@ struct CandidateResult {
   double size = 0;
   double size_low = 0;
   double size_high = 0;
-};
-
-struct ResidualTrend {
-  std::string covariate;
-  double slope = 0;    ///< of the baseline's depth residual (observed - predicted) per unit
-  double p_value = 1;  ///< two-sided, t test of slope = 0
-  int n = 0;
+  LackOfFit lack_of_fit;  ///< of the depths: F against pure error, or chi2 against sigma
+  /// Trends of the standardised depth residuals (observed - predicted) / sigma against
+  /// velocity, angle, predicted depth and every covariate that varies, Holm-corrected.
+  std::vector<ResidualTrend> trends;
+  std::vector<std::string> structure;  ///< covariates whose trend has p_holm < adequacy_p
+  /// Passes the lack-of-fit test (or has none) and shows no trend (p_holm >= adequacy_p).
+  bool adequate = false;
 };
 
 struct SuggestedShot {
@@ -110,7 +123,21 @@ struct SuggestedShot {
 struct DiagnoseOptions {
   std::vector<std::string> candidates = candidate_names();
   double baseline_margin_bic = 6;  ///< a cause must beat the baseline by more
-  double rival_margin_bic = 4;     ///< and every rival by more
+  double rival_margin_bic = 6;     ///< and every rival by more
+  /// A model is adequate when its lack-of-fit p and every Holm-corrected trend p are >= this.
+  double adequacy_p = 0.01;
+  /// The noise model sigma^2 = abs^2 + (rel depth)^2 when given (NaN: not given; one given
+  /// alone holds the other at 0). Given, it takes precedence over the file's sigma_m.
+  double noise_abs_m = std::numeric_limits<double>::quiet_NaN();
+  double noise_rel = std::numeric_limits<double>::quiet_NaN();
+  ReplicateTolerance replicate_tolerance;  ///< which rows are replicates of each other
+  /// Degrees of freedom of pure error the replicate noise estimate needs; below, the noise
+  /// comes from the baseline's residuals.
+  int min_pure_error_dof = 4;
+  bool discrepancy_map = true;  ///< fit the map (DiscrepancyMap)
+  GpKernel map_kernel = GpKernel::matern52;
+  int map_velocities = 13;  ///< grid points of the map over the data's velocity range
+  int map_angles = 7;       ///< and angle range (1 when one angle)
   int baseline_global_evaluations = 80;
   int local_evaluations = 250;
   std::uint32_t seed = 20261216;
@@ -122,8 +149,35 @@ struct DiagnoseOptions {
   bool valid() const;
 };
 
+/// What a flexible correction makes of the baseline's misfit (gp.hpp): a Gaussian process of
+/// the baseline's standardised depth residuals z = (observed - predicted) / sigma over
+/// (velocity, angle), noise sd 1 (the noise model's units), hyper-parameters by marginal
+/// likelihood.
+struct DiscrepancyMap {
+  bool fitted = false;
+  std::string note;  ///< why not fitted
+  std::string kernel = "matern52";
+  double signal_sd = 0;  ///< of the correction, in sigma units
+  double length_velocity_mps = 0;
+  double length_angle_deg = 0;  ///< 0 when every shot is at one angle
+  double log_marginal_likelihood = 0;
+  double misfit = 0;  ///< sum z^2 over the depths (the baseline's chi2 of the depths)
+  /// 1 - sum(leave-one-out GP residual^2) / misfit, >= 0: the share of the misfit a flexible
+  /// smooth correction explains out of sample.
+  double explained_fraction = 0;
+  std::string cause;  ///< the named cause, else the closest or best candidate
+  /// (misfit - the cause's chi2 of the depths) / (misfit - sum loo^2): the cause's share of
+  /// the explainable misfit (NaN without a cause or without explainable misfit).
+  double cause_share = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> grid_velocity_mps;
+  std::vector<double> grid_angle_deg;
+  std::vector<std::vector<double>> mean;  ///< [velocity][angle], GP mean of z
+};
+
 struct Diagnosis {
-  std::string cause = "none";  ///< a candidate's name, "none" or "ambiguous"
+  /// A candidate's name, "none", "ambiguous" or "unexplained" (the baseline or the best
+  /// candidate lacks fit and no adequate candidate is clearly best).
+  std::string cause = "none";
   std::vector<std::string> tied;
   std::string reason;  ///< why, in one sentence with the numbers
   std::string decision_rule;
@@ -131,8 +185,16 @@ struct Diagnosis {
   std::vector<CandidateResult> candidates;
   int best = -1;  ///< index into candidates of the lowest BIC among the fitted, -1 if none
   std::vector<ResidualTrend> residual_trends;
-  double depth_sigma_m = 0;  ///< the depth noise used: given, or estimated (see header)
+  double depth_sigma_m = 0;  ///< the depth noise used (mean over the shots)
   bool depth_sigma_estimated = false;
+  NoiseModel noise_model;  ///< where the depth noise came from
+  /// When unexplained: the best candidate, its gain over the baseline and what its
+  /// residuals still carry.
+  std::string closest;
+  double closest_delta_bic = 0;
+  std::vector<std::string> structure;
+  std::vector<std::string> notes;  ///< covariates skipped, the noise fallback
+  DiscrepancyMap map;
   int n_depths = 0;
   int n_history_points = 0;
   // The gain of the named (or best, when ambiguous) cause over the baseline.
@@ -148,6 +210,29 @@ struct Diagnosis {
 /// baseline cannot be fitted; a candidate that cannot be fitted is reported with its reason.
 Diagnosis diagnose(const ForwardSetup& setup, const DiagnosisData& data,
                    const DiagnoseOptions& options = {});
+
+/// A parametric bootstrap of the choice: `runs` data sets simulated from the runner-up
+/// model's fit (the lowest-BIC fitted model other than the winner's; the baseline counts)
+/// with the diagnosis's noise model, each diagnosed again (seeded by `seed`).
+struct Confirmation {
+  int runs = 0;
+  std::uint64_t seed = 0;
+  std::string answer;     ///< the diagnosis's answer being checked
+  std::string runner_up;  ///< the model simulated from ("none": the baseline)
+  int same_answer = 0;    ///< runs that gave the same answer anyway
+  /// same_answer / runs: how often this answer is given when the runner-up is true.
+  double error_rate = 0;
+  std::map<std::string, int> answers;  ///< every answer and its count
+};
+
+Confirmation confirm_choice(const ForwardSetup& setup, const DiagnosisData& data,
+                            const Diagnosis& diagnosis, int runs, std::uint64_t seed,
+                            const DiagnoseOptions& options = {});
+
+/// The stop velocity an observations CSV states for its depths, in a comment line before
+/// the header: `# stop_velocity_mps = 0` (0: depths at rest; data/observations/README.md).
+/// Empty when it states none; InputError naming the line for a malformed or second value.
+std::optional<double> stated_stop_velocity(const std::filesystem::path& path);
 
 /// A hidden effect for generated data: a cause and its extension constants.
 struct HiddenEffect {
