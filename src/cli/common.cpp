@@ -9,10 +9,12 @@
 #include <cstddef>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 
+#include "soilpen/diagnosis/discrepancy.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/soil/soil_law.hpp"
@@ -132,6 +134,40 @@ ResistanceLaw law_with_overrides(ResistanceLaw law, double static_Pa, double ine
   replace("--inertial-B", inertial_B, law.inertial_B);
   replace("--linear-Pa-s-per-m", linear_Pa_s_per_m, law.linear_Pa_s_per_m);
   return law;
+}
+
+StopVelocity resolve_stop_velocity(double option_mps, const std::string& data_file,
+                                   const ResistanceLaw& law) {
+  StopVelocity stop;
+  const bool given = !std::isnan(option_mps);
+  if (given && !(std::isfinite(option_mps) && option_mps >= 0))
+    bad_option("--stop-velocity", "a speed >= 0 in m/s (0: at rest)",
+               fmt::format("{}", option_mps));
+  const std::optional<double> stated =
+      data_file.empty() ? std::nullopt : stated_stop_velocity(data_file);
+  if (given && stated && *stated != option_mps) {
+    bad_option("--stop-velocity",
+               fmt::format("the stop velocity {} m/s that {} states (stop_velocity_mps), or no "
+                           "option",
+                           *stated, data_file),
+               fmt::format("{}", option_mps));
+  }
+  if (given) {
+    stop = {option_mps, "--stop-velocity"};
+  } else if (stated) {
+    stop = {*stated, data_file + " (# stop_velocity_mps)"};
+  }
+  if (stop.mps == 0 && !(law.static_Pa > 0)) {
+    bad_option(stop.source == "--stop-velocity" ? "--stop-velocity" : "stop_velocity_mps",
+               fmt::format("a stop velocity > 0 for a law without static strength (R = {} Pa, C = "
+                           "{} Pa s/m): at rest (0) needs R > 0, since the inertial term alone "
+                           "slows the body like 1/t and a velocity-linear term only "
+                           "exponentially, so it never comes to rest; give --static-Pa or a "
+                           "stop velocity > 0",
+                           law.static_Pa, law.linear_Pa_s_per_m),
+               "0");
+  }
+  return stop;
 }
 
 }  // namespace soilpen::cli

@@ -74,6 +74,21 @@ nlohmann::ordered_json number_or_null(double x);
 
 /// `law` with --static-Pa, --inertial-B, --linear-Pa-s-per-m replacing its constants where
 /// they are not NaN; each must be >= 0 and finite (std::invalid_argument naming the option).
+/// The stop velocity of a fit, a diagnosis or generated data, and where it came from.
+struct StopVelocity {
+  double mps = 2.5;
+  std::string source = "default";  ///< "default", "--stop-velocity" or the data file's comment
+};
+
+/// --stop-velocity when given (`option_mps` not NaN; finite, >= 0), else the value the
+/// observations CSV states in a comment (`# stop_velocity_mps = V`; data_file may be empty),
+/// else 2.5 m/s; given both, they must agree. At rest (0) the law needs static strength
+/// R > 0: without it the body never comes to rest (the inertial term alone slows it like
+/// 1/t, a velocity-linear term only exponentially, and neither ends the motion), which is
+/// exit 2 with that reason.
+StopVelocity resolve_stop_velocity(double option_mps, const std::string& data_file,
+                                   const ResistanceLaw& law);
+
 ResistanceLaw law_with_overrides(ResistanceLaw law, double static_Pa, double inertial_B,
                                  double linear_Pa_s_per_m);
 

@@ -28,6 +28,45 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
+json lack_of_fit_json(const LackOfFit& f) {
+  json j{{"test", f.test},
+         {"statistic", number_or_null(f.statistic)},
+         {"dof", f.dof},
+         {"p", number_or_null(f.p)}};
+  if (f.test == "F") j["dof_pure_error"] = f.dof2;
+  if (!f.note.empty()) j["note"] = f.note;
+  return j;
+}
+
+json trends_json(const std::vector<ResidualTrend>& trends) {
+  json out = json::array();
+  for (const ResidualTrend& t : trends) {
+    out.push_back(json{{"covariate", t.covariate},
+                       {"slope", t.slope},
+                       {"p_value", t.p_value},
+                       {"p_holm", t.p_holm}});
+  }
+  return out;
+}
+
+json map_json(const DiscrepancyMap& m) {
+  if (!m.fitted) return json{{"fitted", false}, {"note", m.note}};
+  return json{{"fitted", true},
+              {"quantity", "standardised baseline residual (observed - predicted) / sigma"},
+              {"kernel", m.kernel},
+              {"signal_sd", m.signal_sd},
+              {"length_velocity_mps", m.length_velocity_mps},
+              {"length_angle_deg", m.length_angle_deg},
+              {"log_marginal_likelihood", m.log_marginal_likelihood},
+              {"misfit", m.misfit},
+              {"explained_fraction", m.explained_fraction},
+              {"cause", m.cause.empty() ? json(nullptr) : json(m.cause)},
+              {"cause_share", number_or_null(m.cause_share)},
+              {"velocity_mps", m.grid_velocity_mps},
+              {"angle_deg", m.grid_angle_deg},
+              {"mean", m.mean}};
+}
+
 json candidate_json(const CandidateResult& c) {
   json j{{"name", c.name}, {"fitted", c.fitted}};
   if (!c.fitted) {
@@ -50,6 +89,10 @@ json candidate_json(const CandidateResult& c) {
   for (const FittedConstant& f : c.report.constants) constants.push_back(fitted_constant_json(f));
   j["constants"] = std::move(constants);
   j["warnings"] = c.report.warnings;
+  j["lack_of_fit"] = lack_of_fit_json(c.lack_of_fit);
+  j["adequate"] = c.adequate;
+  j["structure"] = c.structure;
+  j["residual_trends"] = trends_json(c.trends);
   return j;
 }
 
@@ -142,6 +185,20 @@ void draw_residuals(const PlotTarget& plot, const DiagnoseArgs& args, const Diag
     }
     page.panels.push_back(std::move(panel));
   }
+  if (d.map.fitted) {
+    MapPanel map;
+    map.title =
+        fmt::format("discrepancy map: GP mean of the baseline's residuals ({:.0f} % of the misfit)",
+                    100 * d.map.explained_fraction);
+    map.velocity = d.map.grid_velocity_mps;
+    map.angle = d.map.grid_angle_deg;
+    map.mean = d.map.mean;
+    for (const Observation& o : rows) {
+      map.shot_velocity.push_back(o.velocity_mps);
+      map.shot_angle.push_back(o.angle_deg);
+    }
+    page.map = std::move(map);
+  }
   write_residual_plot(plot, page, std::cerr);
 }
 
@@ -149,10 +206,7 @@ void draw_residuals(const PlotTarget& plot, const DiagnoseArgs& args, const Diag
 json diagnosis_json(const DiagnoseArgs& args, const Diagnosis& d) {
   json candidates = json::array();
   for (const CandidateResult& c : d.candidates) candidates.push_back(candidate_json(c));
-  json trends = json::array();
-  for (const ResidualTrend& t : d.residual_trends) {
-    trends.push_back(json{{"covariate", t.covariate}, {"slope", t.slope}, {"p_value", t.p_value}});
-  }
+  json trends = trends_json(d.residual_trends);
   json effect = nullptr;
   if (d.best >= 0 && d.cause != "none") {
     const CandidateResult& b = d.candidates[static_cast<std::size_t>(d.best)];
@@ -189,6 +243,19 @@ json diagnosis_json(const DiagnoseArgs& args, const Diagnosis& d) {
               {"residual_trends", std::move(trends)},
               {"decision_rule", d.decision_rule},
               {"suggested_experiment", std::move(suggested)}};
+  record["closest"] = d.closest.empty()
+                          ? json(nullptr)
+                          : json{{"cause", d.closest}, {"delta_bic", d.closest_delta_bic}};
+  record["structure"] = d.structure;
+  const NoiseModel& nm = d.noise_model;
+  record["noise_model"] = json{{"source", nm.source},
+                               {"abs_m", number_or_null(nm.abs_m)},
+                               {"rel", number_or_null(nm.rel)},
+                               {"replicate_groups", nm.groups},
+                               {"pure_error_dof", nm.pure_error_dof},
+                               {"note", nm.note}};
+  record["notes"] = d.notes;
+  record["discrepancy_map"] = map_json(d.map);
   return record;
 }
 
@@ -196,12 +263,30 @@ void print_diagnosis(std::ostream& out, const DiagnoseArgs& args, const Diagnosi
                      const json& record) {
   out << fmt::format("soilpen diagnose: {} ({} depths, {} history points)\n", args.data_file,
                      d.n_depths, d.n_history_points);
-  out << fmt::format("  depth noise {:.4g} m ({})\n\n", d.depth_sigma_m,
-                     d.depth_sigma_estimated ? "estimated from the baseline's residuals"
-                                             : "from the file's sigma_m");
+  out << fmt::format("  stop velocity {} m/s{} ({})\n", record["stop_velocity_mps"].get<double>(),
+                     record["stop_velocity_mps"].get<double>() == 0 ? ", depths at rest" : "",
+                     record["stop_velocity_source"].get<std::string>());
+  out << fmt::format("  depth noise {:.4g} m (mean): {}\n", d.depth_sigma_m, d.noise_model.note);
+  for (const std::string& note : d.notes) out << "  note: " << note << "\n";
+  out << "\n";
   out << fmt::format("  cause: {}{}\n", d.cause,
                      d.tied.empty() ? "" : " (" + fmt::format("{}", fmt::join(d.tied, ", ")) + ")");
   out << "  " << d.reason << "\n";
+  if (!d.closest.empty()) {
+    out << fmt::format("  closest: {} (Delta BIC {:.2f}); structure left in: {}\n", d.closest,
+                       d.closest_delta_bic,
+                       d.structure.empty() ? std::string("(lack of fit only)")
+                                           : fmt::format("{}", fmt::join(d.structure, ", ")));
+  }
+  if (d.map.fitted) {
+    out << fmt::format(
+        "  discrepancy map: a smooth correction over (velocity, angle) explains "
+        "{:.0f} % of the misfit",
+        100 * d.map.explained_fraction);
+    if (!d.map.cause.empty() && std::isfinite(d.map.cause_share))
+      out << fmt::format("; {} recovers {:.0f} % of that", d.map.cause, 100 * d.map.cause_share);
+    out << "\n";
+  }
   if (!record["effect"].is_null()) {
     out << fmt::format("  effect: {} = {:.5g} (95 % interval {:.5g} .. {:.5g})\n",
                        record["effect"]["parameter"].get<std::string>(),
@@ -212,22 +297,25 @@ void print_diagnosis(std::ostream& out, const DiagnoseArgs& args, const Diagnosi
   out << fmt::format(
       "  RMSE {:.4g} -> {:.4g} m, cross-validated {:.4g} -> {:.4g} m (gain {:.1f} %)\n\n",
       d.rmse_before_m, d.rmse_after_m, d.cv_rmse_before_m, d.cv_rmse_after_m, 100 * d.gain_rel);
-  out << fmt::format("  {:<18} {:>3} {:>12} {:>12} {:>12} {:>12}  {}\n", "candidate", "k", "chi2",
-                     "AICc", "BIC", "cv RMSE m", "size");
+  out << fmt::format("  {:<18} {:>3} {:>12} {:>12} {:>12} {:>12} {:>9} {:>4}  {}\n", "candidate",
+                     "k", "chi2", "AICc", "BIC", "cv RMSE m", "fit p", "ok", "size");
   const auto row = [&](const CandidateResult& c) {
     if (!c.fitted) {
       out << fmt::format("  {:<18} not fitted: {}\n", c.name, c.failure);
       return;
     }
-    out << fmt::format("  {:<18} {:>3} {:>12.5g} {:>12.5g} {:>12.5g} {:>12.5g}  {}\n", c.name, c.k,
-                       c.chi2, c.aicc, c.bic, c.cv_rmse_m,
+    out << fmt::format("  {:<18} {:>3} {:>12.5g} {:>12.5g} {:>12.5g} {:>12.5g} {:>9} {:>4}  {}\n",
+                       c.name, c.k, c.chi2, c.aicc, c.bic, c.cv_rmse_m,
+                       c.lack_of_fit.tested() ? fmt::format("{:.2g}", c.lack_of_fit.p) : "-",
+                       c.adequate ? "yes" : "no",
                        c.size_name.empty() ? "" : fmt::format("{} = {:.4g}", c.size_name, c.size));
   };
   row(d.baseline);
   for (const CandidateResult& c : d.candidates) row(c);
   out << "\n  residual trends (baseline, observed - predicted)\n";
   for (const ResidualTrend& t : d.residual_trends)
-    out << fmt::format("    {:<20} slope {:>12.4g}  p = {:.3g}\n", t.covariate, t.slope, t.p_value);
+    out << fmt::format("    {:<20} slope {:>12.4g}  p = {:.3g} (Holm {:.3g})\n", t.covariate,
+                       t.slope, t.p_value, t.p_holm);
   if (!d.suggested.empty()) {
     out << "\n  shots that would separate the rivals best\n";
     for (const SuggestedShot& s : d.suggested) {
@@ -236,6 +324,14 @@ void print_diagnosis(std::ostream& out, const DiagnoseArgs& args, const Diagnosi
           "shot\n",
           s.velocity_mps, s.angle_deg, s.quantity, s.separation, s.expected_delta_bic);
     }
+  }
+  if (record.contains("confirm")) {
+    const json& c = record["confirm"];
+    out << fmt::format(
+        "\n  confirm: {} data sets from the runner-up ({}) fit: '{}' given in {} "
+        "(rate {:.2f})\n",
+        c["runs"].get<int>(), c["runner_up"].get<std::string>(), c["answer"].get<std::string>(),
+        c["same_answer"].get<int>(), c["error_rate"].get<double>());
   }
   out << "\n  decision rule: " << d.decision_rule << "\n";
 }
@@ -259,6 +355,23 @@ void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
   if (!args.candidates.empty()) options.candidates = args.candidates;
   options.suggest = args.suggest;
   options.seed = args.seed;
+  options.noise_abs_m = args.noise_abs_m;
+  options.noise_rel = args.noise_rel;
+  if (!std::isnan(args.noise_abs_m) && !(std::isfinite(args.noise_abs_m) && args.noise_abs_m >= 0))
+    bad_option("--noise-abs-m", "an absolute depth noise >= 0 in m",
+               fmt::format("{}", args.noise_abs_m));
+  if (!std::isnan(args.noise_rel) &&
+      !(std::isfinite(args.noise_rel) && args.noise_rel >= 0 && args.noise_rel < 1))
+    bad_option("--noise-rel", "a relative depth noise in [0, 1)",
+               fmt::format("{}", args.noise_rel));
+  if ((!std::isnan(args.noise_abs_m) || !std::isnan(args.noise_rel)) &&
+      !(args.noise_abs_m > 0 || args.noise_rel > 0))
+    bad_option("--noise-abs-m/--noise-rel", "a noise model with a part > 0", "0");
+  if (args.confirm < 0 || args.confirm > 10000)
+    bad_option("--confirm", "0 to 10000 bootstrap runs", fmt::format("{}", args.confirm));
+  if (args.confirm > 0 && args.power)
+    bad_option("--confirm", "a bootstrap of a diagnosis, not of --power",
+               fmt::format("{}", args.confirm));
   for (const std::string& name : options.candidates) make_candidate(name);  // names checked
   std::optional<PlotTarget> plot;
   if (!args.plot_file.empty()) {
@@ -277,6 +390,9 @@ void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
                      TrajectoryOptions{}, args.threads};
   setup.trajectory.use_cap = false;
   setup.trajectory.t_max_s = args.t_max_s;
+  const StopVelocity stop =
+      resolve_stop_velocity(args.stop_velocity_mps, args.power ? "" : args.data_file, setup.law);
+  setup.trajectory.stop_velocity_mps = stop.mps;
   if (args.power) {
     run_power(args, setup, options, out);
     return;
@@ -288,7 +404,19 @@ void run_diagnose(const DiagnoseArgs& args, std::ostream& out) {
 
   const Diagnosis d = diagnose(setup, data, options);
   if (plot) draw_residuals(*plot, args, data, d);
-  const json record = diagnosis_json(args, d);
+  json record = diagnosis_json(args, d);
+  record["stop_velocity_mps"] = stop.mps;
+  record["stop_velocity_source"] = stop.source;
+  if (args.confirm > 0) {
+    const Confirmation c = confirm_choice(setup, data, d, args.confirm, args.confirm_seed, options);
+    record["confirm"] = json{{"runs", c.runs},
+                             {"seed", c.seed},
+                             {"answer", c.answer},
+                             {"runner_up", c.runner_up},
+                             {"same_answer", c.same_answer},
+                             {"error_rate", c.error_rate},
+                             {"answers", c.answers}};
+  }
   require_finite(record, "");
   if (args.format == Format::json) {
     out << record.dump(2) << "\n";
@@ -307,8 +435,8 @@ void add_diagnose(CLI::App& app, const Invocation& invocation) {
   CLI::App* sub = app.add_subcommand(
       "diagnose",
       "What the model gets wrong in measured data: fit the baseline, test the residuals, fit "
-      "each candidate cause, rank them (AICc, BIC, cross-validated RMSE) and name the cause, "
-      "`ambiguous` or `none`.");
+      "each candidate cause, rank them (AICc, BIC, cross-validated RMSE), test each for lack of "
+      "fit and name the cause, `ambiguous`, `unexplained` or `none`.");
   sub->add_option("--data", a.data_file, "Observations CSV (not with --power)")->type_name("CSV");
   sub->add_option("--history", a.history_files,
                   "Shot history CSVs (shot, depth_m/force_N/sigma_N or t_s/velocity_mps/"
@@ -340,6 +468,20 @@ void add_diagnose(CLI::App& app, const Invocation& invocation) {
                 "size named in 9 of 10 repeats");
   sub->add_option("--design", a.design_file, "Campaign design TOML for --power")->type_name("TOML");
   sub->add_option("--repeats", a.repeats, "Repeats per size for --power")->capture_default_str();
+  sub->add_option("--noise-abs-m", a.noise_abs_m,
+                  "Depth noise model, absolute part a in m: sigma^2 = a^2 + (b depth)^2 "
+                  "(default: the file's sigma_m, else from the replicates)")
+      ->type_name("A");
+  sub->add_option("--noise-rel", a.noise_rel, "Depth noise model, relative part b")->type_name("B");
+  sub->add_option("--stop-velocity", a.stop_velocity_mps,
+                  "Speed at which the model's depth is taken, m/s (0: at rest; default: the data "
+                  "file's `# stop_velocity_mps`, else 2.5)")
+      ->type_name("V");
+  sub->add_option("--confirm", a.confirm,
+                  "Parametric bootstrap of the answer: N data sets from the runner-up's fit, "
+                  "diagnosed again (how often this answer comes anyway)")
+      ->type_name("N");
+  sub->add_option("--confirm-seed", a.confirm_seed, "Seed of --confirm")->capture_default_str();
   sub->callback([command, &invocation] {
     command->args.format = parse_format(command->format, "--format");
     command->args.command_line = invocation.command_line;

@@ -33,6 +33,14 @@ struct DiagnoseArgs {
   bool power = false;     ///< the power analysis of a planned campaign instead
   std::string design_file;
   int repeats = 10;
+  /// The depth noise sigma^2 = abs^2 + (rel depth)^2 when given (NaN: from the file's
+  /// sigma_m, the replicates or the baseline's residuals).
+  double noise_abs_m = std::numeric_limits<double>::quiet_NaN();
+  double noise_rel = std::numeric_limits<double>::quiet_NaN();
+  /// NaN: the data file's stated stop velocity, else 2.5 m/s; 0 = depths at rest.
+  double stop_velocity_mps = std::numeric_limits<double>::quiet_NaN();
+  int confirm = 0;  ///< > 0: parametric bootstrap of the answer with this many runs
+  std::uint64_t confirm_seed = 20261217;
   std::string command_line;
   int threads = 2;
   std::uint32_t seed = 20261216;

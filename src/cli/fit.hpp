@@ -66,6 +66,8 @@ struct FitDataArgs {
   double velocity_mps = std::numeric_limits<double>::quiet_NaN();  ///< force: the shot
   double angle_deg = std::numeric_limits<double>::quiet_NaN();
   bool filter_data = true;  ///< force: CFC-filter the history before comparing
+  /// --stop-velocity (NaN: the data file's stated one, else 2.5 m/s; 0 = at rest).
+  double stop_velocity_mps = std::numeric_limits<double>::quiet_NaN();
   Format format = Format::text;
   std::string command_line;
 };

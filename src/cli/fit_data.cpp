@@ -302,6 +302,8 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
     const SoilLaw soil_law = derive_soil_law(soil);
     ForwardSetup setup{imitator, soil_law.law, TrajectoryOptions{}, args.threads};
     setup.trajectory.use_cap = args.use_cap;
+    const auto stop = resolve_stop_velocity(args.stop_velocity_mps, args.data_file, soil_law.law);
+    setup.trajectory.stop_velocity_mps = stop.mps;
     const std::vector<FreeConstant> constants = free_constants(args, soil_law.law, imitator);
     record["inputs"] =
         json{{"soil", input_json(soil_file)}, {"imitator", input_json(imitator_file)}};
@@ -310,6 +312,7 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
                  {"friction_soil_base", imitator.friction_soil},
                  {"use_cap", args.use_cap && imitator.cap.has_value()},
                  {"stop_velocity_mps", setup.trajectory.stop_velocity_mps},
+                 {"stop_velocity_source", stop.source},
                  {"t_max_s", setup.trajectory.t_max_s},
                  {"rel_tol", setup.trajectory.rel_tol}};
     LeastSquaresProblem problem;
@@ -429,6 +432,10 @@ void add_fit_data_targets(CLI::App& fit, const Invocation& invocation) {
           ->capture_default_str()
           ->type_name("T");
       sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
+      sub->add_option("--stop-velocity", a.stop_velocity_mps,
+                      "Speed at which the model's depth is taken, m/s (0: at rest; default: "
+                      "the data file's `# stop_velocity_mps`, else 2.5)")
+          ->type_name("V");
     }
     sub->add_option("--global", a.global, "Global stage: direct_l, crs2_lm, mlsl_lds or none")
         ->capture_default_str();

@@ -88,6 +88,8 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
                                                args.inertial_B, args.linear_Pa_s_per_m);
   ForwardSetup setup{imitator, law, TrajectoryOptions{}, 1};
   setup.trajectory.use_cap = args.use_cap;
+  const StopVelocity stop = resolve_stop_velocity(args.stop_velocity_mps, "", law);
+  setup.trajectory.stop_velocity_mps = stop.mps;
 
   DiagnosisData data;
   if (extended) {
@@ -118,17 +120,21 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
                                                "seed {} (the observations' stream)",
                                                histories.noise_relative, noise.seed)}));
   }
-  const std::string csv = observations_csv(
-      set, {provenance, effect_line,
-            fmt::format("soilpen {}; soil {} ({}), imitator {} ({}), cap {}", SOILPEN_VERSION,
-                        soil.name, soil_file, imitator.name, imitator_file,
-                        args.use_cap && imitator.cap ? "on" : "off"),
-            fmt::format("true law: static_Pa = {}, inertial_B = {}, linear_Pa_s_per_m = {}, "
-                        "density_kg_m3 = {}",
-                        law.static_Pa, law.inertial_B, law.linear_Pa_s_per_m, law.density_kg_m3),
-            fmt::format("noise: depth (1 + {} z1) + {} m z2, z ~ N(0,1), seed {} (mt19937_64, "
-                        "Box-Muller); sigma_m is that noise's standard deviation",
-                        noise.relative, noise.absolute_m, noise.seed)});
+  std::vector<std::string> header{
+      provenance, effect_line,
+      fmt::format("soilpen {}; soil {} ({}), imitator {} ({}), cap {}", SOILPEN_VERSION, soil.name,
+                  soil_file, imitator.name, imitator_file,
+                  args.use_cap && imitator.cap ? "on" : "off"),
+      fmt::format("true law: static_Pa = {}, inertial_B = {}, linear_Pa_s_per_m = {}, "
+                  "density_kg_m3 = {}",
+                  law.static_Pa, law.inertial_B, law.linear_Pa_s_per_m, law.density_kg_m3),
+      fmt::format("noise: depth (1 + {} z1) + {} m z2, z ~ N(0,1), seed {} (mt19937_64, "
+                  "Box-Muller); sigma_m is that noise's standard deviation",
+                  noise.relative, noise.absolute_m, noise.seed)};
+  // The depths' convention travels with them (data/observations/README.md).
+  if (!std::isnan(args.stop_velocity_mps))
+    header.push_back(fmt::format("stop_velocity_mps = {}", stop.mps));
+  const std::string csv = observations_csv(set, header);
   if (args.out_file.empty()) {
     out << csv;
   } else {
@@ -174,6 +180,10 @@ void add_generate(CLI::App& app, const Invocation& invocation) {
       ->capture_default_str();
   sub->add_option("--seed", a.seed, "Seed of the noise")->capture_default_str();
   sub->add_flag("--no-cap", command->no_cap, "The rigid nose alone (no cap)");
+  sub->add_option("--stop-velocity", a.stop_velocity_mps,
+                  "Speed at which the depth is taken, m/s (0: at rest; default 2.5), stated in "
+                  "the CSV when given")
+      ->type_name("V");
   sub->add_option("--out", a.out_file, "CSV to write (default: stdout)")->type_name("FILE.csv");
   sub->add_option("--effect", a.effect,
                   "A hidden effect: overburden, rate, oblique_rotation, surface_layer, "

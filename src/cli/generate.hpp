@@ -42,6 +42,9 @@ struct GenerateArgs {
   double history_noise_relative = 0.03;
   std::string history_dir;
   std::string out_file;  ///< empty: stdout
+  /// --stop-velocity (NaN: 2.5 m/s, not stated in the file; 0 = depths at rest). When given,
+  /// the CSV states it (`# stop_velocity_mps = V`).
+  double stop_velocity_mps = std::numeric_limits<double>::quiet_NaN();
   std::string command_line;
 };
 

@@ -430,6 +430,53 @@ void write_plot(const PlotTarget& target, const PlotPage& page,
       log);
 }
 
+namespace {
+
+/// The map's data blocks: $map (velocity angle mean, a blank line after each velocity, as
+/// gnuplot's pm3d grid wants) and $shots.
+std::string map_data(const MapPanel& m) {
+  if (m.velocity.empty() || m.angle.empty() || m.mean.size() != m.velocity.size())
+    throw std::invalid_argument("discrepancy map: an empty or ragged grid");
+  std::string s = "$map << EOD\n";
+  for (std::size_t i = 0; i < m.velocity.size(); ++i) {
+    if (m.mean[i].size() != m.angle.size())
+      throw std::invalid_argument("discrepancy map: a ragged grid");
+    for (std::size_t j = 0; j < m.angle.size(); ++j) {
+      if (!std::isfinite(m.mean[i][j])) throw NumericalError("discrepancy map: a non-finite mean");
+      s += fmt::format("{:.9g} {:.9g} {:.9g}\n", m.velocity[i], m.angle[j], m.mean[i][j]);
+    }
+    s += "\n";
+  }
+  s += "EOD\n$shots << EOD\n";
+  for (std::size_t i = 0; i < m.shot_velocity.size(); ++i)
+    s += fmt::format("{:.9g} {:.9g}\n", m.shot_velocity[i], m.shot_angle[i]);
+  return s + "EOD\n";
+}
+
+/// The map panel: a heat map of the mean (diverging palette, symmetric range) with the
+/// shots, or the mean against velocity when the grid has one angle.
+std::string map_commands(const MapPanel& m) {
+  double top = 1e-9;
+  for (const auto& row : m.mean)
+    for (const double v : row) top = std::max(top, std::abs(v));
+  std::string s = fmt::format("set title {} noenhanced\nset xlabel 'impact velocity (m/s)'\n",
+                              gp_string(m.title));
+  if (m.angle.size() < 2) {
+    s += "set ylabel 'GP mean of (observed - predicted) / sigma'\n";
+    return s + plot_command({fmt::format(
+                   "$map using 1:3 with lines lw 2 lc rgb '{}' title 'GP mean'", kColors[0])});
+  }
+  s += "set ylabel 'impact angle (deg)'\nunset key\nset view map\n";
+  s += "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\n";
+  s += fmt::format("set cbrange [{:.6g}:{:.6g}]\nset cblabel '(observed - predicted) / sigma'\n",
+                   -top, top);
+  s += "splot $map using 1:2:3 with pm3d, $shots using 1:2:(0) with points pt 7 ps 0.5 lc rgb "
+       "'black'\n";
+  return s + "unset view\nunset title\n";
+}
+
+}  // namespace
+
 std::string residual_plot_script(const ResidualPage& page, PlotFormat format,
                                  const std::string& output) {
   if (page.panels.empty()) throw std::invalid_argument("residual plot: no covariate");
@@ -451,9 +498,11 @@ std::string residual_plot_script(const ResidualPage& page, PlotFormat format,
     }
     s += "EOD\n";
   }
+  if (page.map) s += map_data(*page.map);
   const std::size_t n = page.panels.size();
-  const std::size_t columns = n <= 1 ? 1 : 2;
-  const std::size_t rows = (n + columns - 1) / columns;
+  const std::size_t cells = n + (page.map ? 1 : 0);
+  const std::size_t columns = cells <= 1 ? 1 : 2;
+  const std::size_t rows = (cells + columns - 1) / columns;
   // noenhanced: names such as datum_offset must not turn into subscripts.
   s += fmt::format("set multiplot layout {},{} title {} noenhanced\n", rows, columns,
                    gp_string(page.title));
@@ -468,6 +517,7 @@ std::string residual_plot_script(const ResidualPage& page, PlotFormat format,
                                    "title {} noenhanced",
                                    p, kColors[0], gp_string(page.after_label))});
   }
+  if (page.map) s += map_commands(*page.map);
   s += "unset multiplot\n";
   return s;
 }

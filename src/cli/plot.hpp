@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,12 +66,22 @@ struct ResidualPanel {
   std::string covariate;
   std::vector<double> x, before, after;  ///< residuals in m
 };
+/// The discrepancy map: a GP mean over (velocity, angle) on a grid, with the shots marked;
+/// a heat map, or a curve over velocity when every shot is at one angle.
+struct MapPanel {
+  std::string title;
+  std::vector<double> velocity, angle;    ///< the grid
+  std::vector<std::vector<double>> mean;  ///< [velocity][angle]
+  std::vector<double> shot_velocity, shot_angle;
+};
+
 struct ResidualPage {
   std::string title;
   std::string before_label = "baseline";
   std::string after_label;
   std::string command_line;
   std::vector<ResidualPanel> panels;
+  std::optional<MapPanel> map;  ///< drawn as the last panel when present
 };
 /// The gnuplot script of a residual page (2 columns of panels). Throws NumericalError on a
 /// non-finite value, std::invalid_argument on no panel or ragged panels.

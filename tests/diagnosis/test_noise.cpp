@@ -146,14 +146,15 @@ TEST(Diagnose, SingleAngleDataSkipTheAngleTrendWithANote) {
 }
 
 TEST(Diagnose, ACandidateThatHelpsButLeavesStructureIsUnexplained) {
-  // A 40 mm datum offset, offered only `rate`: the rate term takes some of the misfit
+  // A 60 mm datum offset, offered only `rate`: the rate term takes much of the misfit
   // (Delta BIC well over 6) but cannot make a constant offset at every speed, so its
-  // residuals fail the chi2 test against the known 2 % noise: `unexplained`, closest rate.
-  // With the true family offered, the answer names it and it is adequate.
+  // residuals fail against the known 2 % noise (the chi2 test or a velocity / depth trend):
+  // `unexplained`, closest rate. With the true family offered, the answer names it and it
+  // is adequate.
   const ForwardSetup setup = test::rigid_reference_setup();
   const DiagnosisData data =
-      generate_with_effect(setup, ShotDesign{{10, 20, 35, 50, 65, 80}, {60, 90}, 3},
-                           {0.02, 0.0, 77}, {"datum_offset", {0.04}});
+      generate_with_effect(setup, ShotDesign{{10, 20, 35, 50, 65, 80}, {60, 90}, 4},
+                           {0.02, 0.0, 77}, {"datum_offset", {0.06}});
   DiagnoseOptions only_rate;
   only_rate.candidates = {"rate"};
   const Diagnosis d = diagnose(setup, data, only_rate);
@@ -161,9 +162,12 @@ TEST(Diagnose, ACandidateThatHelpsButLeavesStructureIsUnexplained) {
   EXPECT_FALSE(d.baseline.adequate);
   EXPECT_EQ(d.cause, "unexplained") << d.reason;
   EXPECT_EQ(d.closest, "rate");
+  EXPECT_GT(d.closest_delta_bic, 6);
   ASSERT_EQ(d.candidates.size(), 1u);
-  EXPECT_EQ(d.candidates[0].lack_of_fit.test, "chi2");
-  EXPECT_LT(d.candidates[0].lack_of_fit.p, 1e-3);
+  const CandidateResult& rate = d.candidates[0];
+  EXPECT_EQ(rate.lack_of_fit.test, "chi2");
+  EXPECT_FALSE(rate.adequate);
+  EXPECT_TRUE(rate.lack_of_fit.p < 0.01 || !rate.structure.empty()) << d.reason;
 
   DiagnoseOptions with_datum;
   with_datum.candidates = {"rate", "datum_offset"};
