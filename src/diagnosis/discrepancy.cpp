@@ -454,7 +454,8 @@ DiscrepancyMap discrepancy_map(const DiagnosisData& data, const Diagnosis& d,
       const std::string& name = d.candidates[k].name;
       if (name == d.cause || name == d.closest) c = static_cast<int>(k);
     }
-    if (c >= 0 && map.misfit > loo) {
+    // A share of next to nothing is noise: only with at least 5 % of the misfit explainable.
+    if (c >= 0 && map.explained_fraction >= 0.05) {
       const CandidateResult& cause = d.candidates[static_cast<std::size_t>(c)];
       double chi2 = 0;
       for (std::size_t i = 0; i < rows.size(); ++i)

@@ -167,7 +167,7 @@ struct DiscrepancyMap {
   double explained_fraction = 0;
   std::string cause;  ///< the named cause, else the closest or best candidate
   /// (misfit - the cause's chi2 of the depths) / (misfit - sum loo^2): the cause's share of
-  /// the explainable misfit (NaN without a cause or without explainable misfit).
+  /// the explainable misfit (NaN without a cause or when explained_fraction < 0.05).
   double cause_share = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> grid_velocity_mps;
   std::vector<double> grid_angle_deg;
