@@ -197,6 +197,11 @@ std::string law_cache_key_text(const Soil& soil, const SoilLawOptions& options) 
   add(" ", std::to_string(c.elastic_precursor));
   add(" ", std::to_string(c.rigid_plastic));
   add(" ", std::to_string(options.linear_term));
+  if (const auto& fit = soil.resistance_fit) {
+    add("\nresistance_fit ", hex(fit->velocity_low_mps));
+    add(" ", hex(fit->velocity_high_mps));
+    add(" ", std::to_string(fit->samples));
+  }
   key += "\n";
   return key;
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace soilpen {
 
@@ -26,6 +27,15 @@ double Mat14Constants::yield_slope(double p) const {
     return p >= root ? slope : -slope;
   }
   return 0.0;  // outside the yield surface's domain: zero strength, zero slope
+}
+
+std::string ResistanceFitOptions::validate() const {
+  if (!(std::isfinite(velocity_low_mps) && velocity_low_mps > 0))
+    return "velocity_range_mps: a low end > 0 m/s";
+  if (!(std::isfinite(velocity_high_mps) && velocity_high_mps > velocity_low_mps))
+    return "velocity_range_mps: a finite high end above the low end";
+  if (samples < 3) return "samples: at least 3 points in the fitted range";
+  return "";
 }
 
 }  // namespace soilpen

@@ -89,7 +89,7 @@ HydrostatCurve read_hydrostat_csv(const fs::path& path, std::size_t max_points) 
 Soil read_soil(const fs::path& path) {
   const toml::table root_table = parse_toml(path);
   const TableReader root(path.string(), root_table, "");
-  root.reject_unknown_keys({"name", "mat14", "hydrostat", "resistance"});
+  root.reject_unknown_keys({"name", "mat14", "hydrostat", "resistance", "resistance_fit"});
 
   Soil soil;
   soil.source = path.string();
@@ -139,6 +139,26 @@ Soil read_soil(const fs::path& path) {
                        "a valid resistance law (finite R, B, C >= 0)");
     }
     soil.resistance_override = law;
+  }
+
+  const toml::table* fit = root.optional_table("resistance_fit");
+  if (fit != nullptr) {
+    const TableReader t = root.sub(*fit, "resistance_fit");
+    t.reject_unknown_keys({"velocity_range_mps"});
+    ResistanceFitOptions options;
+    if (t.find("velocity_range_mps") != nullptr) {
+      const std::vector<double> range =
+          read_number_array(t, "velocity_range_mps", "an array [low, high] of 2 wall speeds in m/s",
+                            "a finite wall speed > 0 in m/s", positive, 2);
+      options.velocity_low_mps = range[0];
+      options.velocity_high_mps = range[1];
+    }
+    if (const std::string reason = options.validate(); !reason.empty()) {
+      throw InputError(path.string(), line_of(*t.find("velocity_range_mps")),
+                       "resistance_fit.velocity_range_mps",
+                       "[low, high] with 0 < low < high (" + reason + ")");
+    }
+    soil.resistance_fit = options;
   }
 
   if (!soil.hydrostat && !soil.resistance_override) {

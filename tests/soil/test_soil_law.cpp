@@ -234,46 +234,8 @@ TEST(Cavity, ClosedFormScalesAsVelocitySquared) {
   }
 }
 
-TEST(Cavity, LockingLimit) {
-  Mat14Constants soil;
-  soil.a0_Pa2 = 0;
-  soil.a1_Pa = 0;
-  soil.a2 = 0.3;
-  const double lambda = std::sqrt(3 * soil.a2);
-  const double e_lock = 0.2;
-  const double eta = 1 - std::exp(-e_lock);
-  CavityExpansionOptions options;
-  options.elastic_precursor = false;
-  options.rigid_plastic = true;
-  // The soft part of the hydrostat (p < rho V^2 before lock) is what separates the solution
-  // from the closed form, so the error falls like K0/(rho V^2): required to decrease strictly
-  // with K0 and, at K0 = 1e4 Pa, to be below the 2 % (it is ~1e-3 or less).
-  for (double v : {20.0, 50.0, 100.0}) {
-    const double closed = soilpen::locking_cavity_stress(v, soil.density_kg_m3, eta, lambda, 0.0);
-    const double front = v * std::pow(eta, -1.0 / 3.0);
-    double previous = 1e300, previous_front = 1e300;
-    for (double k0 : {1e6, 1e5, 1e4, 1e3}) {
-      HydrostatLaw law;
-      law.initial_modulus_Pa = k0;
-      law.locking_strain = e_lock;
-      law.exponent = 1;
-      const soilpen::CavityPoint point = soilpen::cavity_wall_stress(soil, law, v, options);
-      const double err = rel_err(point.radial_stress_Pa, closed);
-      const double err_front = rel_err(point.front_speed_mps, front);
-      std::printf(
-          "[measured] V = %5.1f, K0 = %.0e: sigma_r error %.3e, front speed error %.3e (%s)\n", v,
-          k0, err, err_front, point.regime.c_str());
-      EXPECT_EQ(point.regime, "compaction-shock");
-      EXPECT_LT(err, previous) << "V = " << v << ", K0 = " << k0;
-      EXPECT_LT(err_front, previous_front) << "V = " << v << ", K0 = " << k0;
-      if (k0 == 1e4) {
-        EXPECT_LT(err, 0.02) << "V = " << v;  // the verification
-      }
-      previous = err;
-      previous_front = err_front;
-    }
-  }
-}
+// The locking limit (the closed form with and without cohesion, through a soil file) is
+// verified in test_soil_verification.cpp.
 
 TEST(Cavity, SmallAmplitudeElasticPrecursor) {
   const soilpen::Soil soil = soilpen::read_soil(soil_toml());

@@ -55,9 +55,13 @@ struct CavityExpansionOptions {
 struct CavityPoint {
   double velocity_mps = 0;
   double radial_stress_Pa = 0;  ///< sigma_r at the cavity wall
-  double front_speed_mps = 0;   ///< c: elastic front or compaction shock
+  double front_speed_mps = 0;   ///< c: the precursor front or the compaction shock
   double wall_strain = 0;       ///< e_v at the wall
-  std::string regime;           ///< "elastic-precursor" or "compaction-shock"
+  /// "elastic-precursor", "plastic-precursor" (the front is a plastic wave), "compaction-shock"
+  /// (a shock into undisturbed soil), or "elastic-precursor-shock" (an elastic precursor
+  /// whose material yields where the plastic flow is supersonic, so that a compaction shock
+  /// stands at the yield point: a cohesive soil with a soft or locking hydrostat).
+  std::string regime;
 };
 
 struct CavityExpansionTable {
@@ -78,6 +82,16 @@ CavityExpansionTable cavity_expansion_table(const Mat14Constants& soil,
                                             const HydrostatLaw& hydrostat,
                                             const CavityExpansionOptions& options = {});
 
+/// The table at the given wall speeds (increasing, > 0), one cavity_wall_stress() each. A
+/// speed that no regime solves (the short transition between the precursor and the
+/// compaction-shock regimes, see above) is left out. Throws NumericalError when fewer than
+/// `min_points` remain.
+CavityExpansionTable cavity_expansion_table_at(const Mat14Constants& soil,
+                                               const HydrostatLaw& hydrostat,
+                                               const std::vector<double>& velocities_mps,
+                                               const CavityExpansionOptions& options = {},
+                                               std::size_t min_points = 3);
+
 /// Closed form for a rigid-plastic locking Mohr-Coulomb medium (the locking limit of
 /// Forrestal & Luk 1992, Int. J. Impact Eng. 12:427; elastic region neglected): shear
 /// strength q = tau0 + lambda p, density locked at rho* = rho0/(1 - eta*) behind a shock at
@@ -87,8 +101,14 @@ CavityExpansionTable cavity_expansion_table(const Mat14Constants& soil,
 ///           + 2 rho* V^2 [(gamma^(2 alpha - 1) - 1)/(2 alpha - 1)
 ///                         - (gamma^(2 alpha - 4) - 1)/(2 alpha - 4)].
 /// Derived by integrating the momentum equation across the incompressible plastic region
-/// (v = V^3 t^2/r^2) from the shock (sigma = rho0 c v) to the wall.
+/// (v = V^3 t^2/r^2) from the shock (sigma = rho0 c v) to the wall. The momentum equation
+/// there is linear in sigma (sigma' + 2 alpha sigma/r = ...), so a radial stress sigma_a on
+/// the soil just ahead of the shock adds sigma_a gamma^(2 alpha) at the wall: stress_ahead_Pa.
+/// It is 0 without an elastic region (the closed form above) and 2 tau0/3 in the limit of a
+/// stiff elastic region (G -> infinity: an incompressible, quasi-static elastic field
+/// sigma_r = 2q/3 ahead of a shock that stands where q reaches the strength tau0; the regime
+/// "elastic-precursor-shock"); derivation in docs/physics-soil-law.md.
 double locking_cavity_stress(double velocity_mps, double density_kg_m3, double locking_eta,
-                             double lambda, double tau0_Pa);
+                             double lambda, double tau0_Pa, double stress_ahead_Pa = 0);
 
 }  // namespace soilpen

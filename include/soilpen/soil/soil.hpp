@@ -29,6 +29,25 @@ struct Mat14Constants {
   double yield_slope(double p) const;
 };
 
+/// Where the resistance law is fitted: the soil file's [resistance_fit] table. With it the
+/// cavity table is even in the wall speed V (log-spaced, resistance_fit_table) and the law is
+/// fitted to the points inside the range only; without it the table is the regime sweep of
+/// cavity_expansion_table() and the law is fitted to all its points.
+struct ResistanceFitOptions {
+  /// The default range: the normal speeds V sin(beta) of the default trainer's ogive nose
+  /// (crh 1.5) at the four charges' impact speeds 35, 45, 52 and 57 m/s, each surface
+  /// element weighted by its inertial load moment (axial area x (V sin beta)^2, the B term
+  /// of the axial force); 13.6 and 37.9 m/s are that distribution's 5 % and 95 % quantiles,
+  /// rounded to half a m/s (recomputed from the trainer in tests/soil/test_soil_verification).
+  static constexpr double kDefaultLowMps = 13.5;
+  static constexpr double kDefaultHighMps = 38.0;
+  double velocity_low_mps = kDefaultLowMps;
+  double velocity_high_mps = kDefaultHighMps;
+  int samples = 12;  ///< table points inside the range (more continue the spacing outside)
+  /// Empty when valid, else the reason naming the field.
+  std::string validate() const;
+};
+
 struct Soil {
   std::string name;
   std::string source;  ///< the TOML file it was read from
@@ -36,6 +55,8 @@ struct Soil {
   std::optional<HydrostatCurve> hydrostat;
   /// Given directly in the soil file's [resistance] table: overrides the derivation.
   std::optional<ResistanceLaw> resistance_override;
+  /// The soil file's [resistance_fit] table, if it has one.
+  std::optional<ResistanceFitOptions> resistance_fit;
 };
 
 /// Reads a soil TOML (see data/soils/README.md): Mat 14 constants, the hydrostat CSV it

@@ -4,8 +4,10 @@
 // or the soil file's [resistance] override when it gives one.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "soilpen/soil/cavity_expansion.hpp"
 #include "soilpen/soil/hydrostat.hpp"
@@ -28,8 +30,42 @@ struct SoilLaw {
   std::optional<ResistanceFit> fit;
 };
 
-/// Derives the law (or takes the override). Throws InputError when the soil has neither a
-/// hydrostat nor an override, NumericalError when a solver fails.
+/// Derives the law (or takes the override). With the soil's [resistance_fit] the table is
+/// resistance_fit_velocities() and the law is fitted to its points inside the range; without
+/// it, the regime sweep cavity_expansion_table() with the law fitted to every point. Throws
+/// InputError when the soil has neither a hydrostat nor an override, NumericalError naming
+/// the soil file (and the regime) when a solver fails.
 SoilLaw derive_soil_law(const Soil& soil, const SoilLawOptions& options = {});
+
+/// The wall speeds of the even table: `samples` log-spaced over [low, high], the same spacing
+/// continued below down to max_velocity/samples of the cavity options and above until it
+/// passes their max_velocity (so the fit error outside the range can be reported).
+std::vector<double> resistance_fit_velocities(const ResistanceFitOptions& fit,
+                                              const CavityExpansionOptions& cavity = {});
+
+/// The fit error of a derived law against its cavity table, per regime, inside and outside
+/// the fitted range (relative error law/sigma_r - 1 at the table's points).
+struct FitErrorBand {
+  std::string regime;
+  bool inside = true;  ///< inside [low, high] of the range
+  int points = 0;
+  double rms_relative_error = 0;
+  double max_relative_error = 0;
+};
+struct FitRangeReport {
+  double velocity_low_mps = 0;
+  double velocity_high_mps = 0;
+  bool from_soil_file = false;      ///< false: ResistanceFitOptions' default range
+  std::vector<FitErrorBand> bands;  ///< by regime in the table's order, inside before outside
+};
+/// For the soil's [resistance_fit] range, or the default range when it has none (the law is
+/// then fitted to the whole table, the report still tells how it does where it is used).
+/// Empty bands for a law from a [resistance] override.
+FitRangeReport fit_range_report(const Soil& soil, const SoilLaw& soil_law);
+
+/// The report as JSON, the one writer of these keys (`soilpen law --format json`, key
+/// "fit_range"): velocity_range_mps [low, high], from_soil_file, and errors: an array of
+/// {regime, range ("inside" or "outside"), points, rms_relative_error, max_relative_error}.
+nlohmann::json fit_range_report_json(const FitRangeReport& report);
 
 }  // namespace soilpen
