@@ -25,7 +25,21 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-json law_report_json(const SoilLaw& soil_law, const std::string& soil) {
+json fit_range_json(const FitRangeReport& report) {
+  json errors = json::array();
+  for (const FitErrorBand& band : report.bands)
+    errors.push_back(json{{"regime", band.regime},
+                          {"range", band.inside ? "inside" : "outside"},
+                          {"points", band.points},
+                          {"rms_relative_error", band.rms_relative_error},
+                          {"max_relative_error", band.max_relative_error}});
+  return json{{"velocity_range_mps", {report.velocity_low_mps, report.velocity_high_mps}},
+              {"from_soil_file", report.from_soil_file},
+              {"errors", std::move(errors)}};
+}
+
+json law_report_json(const SoilLaw& soil_law, const std::string& soil,
+                     const FitRangeReport& range) {
   json j{{"soil", soil}, {"law", law_json(soil_law)}};
   if (soil_law.from_override) return j;
   if (soil_law.fit) {
@@ -34,6 +48,7 @@ json law_report_json(const SoilLaw& soil_law, const std::string& soil) {
                                {"max_relative_error", f.max_relative_error},
                                {"points", f.points},
                                {"with_linear_term", f.with_linear_term}};
+    j["fit_range"] = fit_range_json(range);
   }
   if (soil_law.hydrostat) j["hydrostat"] = hydrostat_fit_json(*soil_law.hydrostat);
   if (soil_law.cavity) {
@@ -54,7 +69,7 @@ json law_report_json(const SoilLaw& soil_law, const std::string& soil) {
 }
 
 void print_law_text(std::ostream& out, const SoilLaw& soil_law, const Soil& soil,
-                    const std::string& soil_file) {
+                    const std::string& soil_file, const FitRangeReport& range) {
   const ResistanceLaw& law = soil_law.law;
   out << fmt::format("soil: {} ({})\n", soil.name, soil_file);
   out << "resistance law  sigma_n = R + B rho vn^2 + C vn"
@@ -77,6 +92,16 @@ void print_law_text(std::ostream& out, const SoilLaw& soil_law, const Soil& soil
     b.row("points", fmt::format("{}", f.points));
     b.row("linear term fitted", f.with_linear_term ? "yes" : "no");
     b.print(out, "  ");
+    out << fmt::format("fit error by regime, range {}..{} m/s ({})\n", num(range.velocity_low_mps),
+                       num(range.velocity_high_mps),
+                       range.from_soil_file ? "[resistance_fit] of the soil file, fitted there"
+                                            : "default: the trainer's; fitted on the whole table");
+    TextBlock e;
+    for (const FitErrorBand& band : range.bands)
+      e.row(fmt::format("{} {}", band.regime, band.inside ? "inside" : "outside"),
+            fmt::format("rms {}, max {} ({} points)", num(band.rms_relative_error),
+                        num(band.max_relative_error), band.points));
+    e.print(out, "  ");
   }
   if (soil_law.hydrostat) {
     const HydrostatFit& h = *soil_law.hydrostat;
@@ -118,13 +143,14 @@ void run_law(const LawArgs& args, std::ostream& out) {
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const Soil soil = read_soil(soil_file);
   const SoilLaw soil_law = derive_soil_law_cached(soil);
-  const json report = law_report_json(soil_law, soil_file);
+  const FitRangeReport range = fit_range_report(soil, soil_law);
+  const json report = law_report_json(soil_law, soil_file, range);
   require_finite(report, "");
   if (args.format == Format::json) {
     out << report.dump(2) << "\n";
     return;
   }
-  print_law_text(out, soil_law, soil, soil_file);
+  print_law_text(out, soil_law, soil, soil_file, range);
 }
 
 void add_law(CLI::App& app, const Invocation& invocation) {

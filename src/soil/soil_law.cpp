@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "soilpen/errors.hpp"
@@ -150,19 +149,6 @@ FitRangeReport fit_range_report(const Soil& soil, const SoilLaw& soil_law) {
     }
   }
   return report;
-}
-
-nlohmann::json fit_range_report_json(const FitRangeReport& report) {
-  nlohmann::json errors = nlohmann::json::array();
-  for (const FitErrorBand& band : report.bands)
-    errors.push_back({{"regime", band.regime},
-                      {"range", band.inside ? "inside" : "outside"},
-                      {"points", band.points},
-                      {"rms_relative_error", band.rms_relative_error},
-                      {"max_relative_error", band.max_relative_error}});
-  return {{"velocity_range_mps", {report.velocity_low_mps, report.velocity_high_mps}},
-          {"from_soil_file", report.from_soil_file},
-          {"errors", errors}};
 }
 
 }  // namespace soilpen

@@ -4,7 +4,6 @@
 // or the soil file's [resistance] override when it gives one.
 #pragma once
 
-#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,10 +61,5 @@ struct FitRangeReport {
 /// then fitted to the whole table, the report still tells how it does where it is used).
 /// Empty bands for a law from a [resistance] override.
 FitRangeReport fit_range_report(const Soil& soil, const SoilLaw& soil_law);
-
-/// The report as JSON, the one writer of these keys (`soilpen law --format json`, key
-/// "fit_range"): velocity_range_mps [low, high], from_soil_file, and errors: an array of
-/// {regime, range ("inside" or "outside"), points, rms_relative_error, max_relative_error}.
-nlohmann::json fit_range_report_json(const FitRangeReport& report);
 
 }  // namespace soilpen
