@@ -16,11 +16,15 @@
 // integrated inward (xi decreasing) with SUNDIALS CVODE until U = xi: the cavity wall, which
 // moves with the material there, so V = c xi_wall.
 //
-// Two regimes, chosen per velocity:
+// The regimes, chosen per velocity:
 //  * elastic precursor (V below the elastic wave speed c_d = sqrt((K0 + 4G/3)/rho0), K0 the
 //    hydrostat's initial loading modulus): the outer region is elastic; near the front at
 //    c_d the field is the linear elastic self-similar solution (potential r phi = A (t -
 //    r/c_d)^3), whose amplitude A is found (GSL Brent) so that the wall moves at V;
+//  * elastic precursor ending in a shock (a cohesive soil with a soft or locking hydrostat
+//    under a stiff G): where the precursor's material yields with the plastic flow
+//    supersonic, a compaction shock stands at the yield point; behind it the flow runs on
+//    to the wall (regime "elastic-precursor-shock");
 //  * compaction shock (V at or above c_d, or by option): a shock at speed c into undisturbed
 //    soil, the state behind it from the Rankine-Hugoniot jump (Rayleigh line meets the
 //    loading curve); c is found so that the wall moves at V.
