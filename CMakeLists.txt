@@ -65,6 +65,14 @@ if(SOILPEN_BUILD_TESTS)
     file(GLOB subsystem_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${subsystem}/*.cpp)
     list(APPEND SOILPEN_TEST_SOURCES ${subsystem_tests})
   endforeach()
+  # tests/truth/: an independent straight-path model written from the physics alone (no
+  # soilpen header, not linked to soilpen_core), the truth the tests compare soilpen with and
+  # the hidden-effect suite draws its data from.
+  add_library(soilpen_truth STATIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/truth/truth.cpp)
+  target_include_directories(soilpen_truth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/truth)
+  target_compile_options(soilpen_truth PRIVATE ${SOILPEN_WARNINGS})
+  file(GLOB truth_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/truth/test_*.cpp)
+  list(APPEND SOILPEN_TEST_SOURCES ${truth_tests})
   add_executable(soilpen_tests ${SOILPEN_TEST_SOURCES})
   # tests/support/: the shared fixtures; src/: the private numerics some tests exercise.
   target_include_directories(soilpen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/support
@@ -72,7 +80,7 @@ if(SOILPEN_BUILD_TESTS)
   target_compile_options(soilpen_tests PRIVATE ${SOILPEN_WARNINGS})
   target_compile_definitions(soilpen_tests PRIVATE
     SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
-  target_link_libraries(soilpen_tests PRIVATE soilpen_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(soilpen_tests PRIVATE soilpen_core soilpen_truth GTest::gtest GTest::gtest_main)
   add_dependencies(soilpen_tests soilpen)
   # The law cache of the tests (and of the CLI runs they spawn) goes into the build tree,
   # not the user's ~/.cache.
@@ -87,7 +95,8 @@ if(SOILPEN_BUILD_TESTS)
     target_include_directories(soilpen_hidden_tests PRIVATE
                                ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
     target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS})
-    target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core GTest::gtest GTest::gtest_main)
+    target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core soilpen_truth GTest::gtest
+                                                       GTest::gtest_main)
     gtest_discover_tests(soilpen_hidden_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 900
                                                          ENVIRONMENT "${SOILPEN_TEST_ENVIRONMENT}")
