@@ -84,7 +84,7 @@ TEST(Truth, ConvergedInStepAndQuadrature) {
 }
 
 TEST(Truth, AgreesWithPenetrationModelOnCleanData) {
-  // Measured: max relative difference ~1e-9 over this grid (soilpen's rel_tol 1e-9; its
+  // Measured: max relative difference 8.0e-8 over this grid (soilpen's rel_tol 1e-9; its
   // moment table's ~1e-10).
   std::vector<truth::Soil> soils(2);
   soils[1].static_Pa = 5e5;
