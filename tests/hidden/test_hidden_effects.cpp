@@ -190,7 +190,8 @@ TEST(HiddenEffect, OverburdenOnTheWideDesign) {
 
 TEST(HiddenEffect, RateFromDepthsOnTheWideDesign) {
   // C = 1e5 Pa s/m, depths only (5e4 had been named in 9 of 10 and covered in 8: on both
-  // thresholds). Measured: power seeds named 10/10, inside 9/10.
+  // thresholds). Measured: power seeds named 10/10, inside 9/10; test seeds named 10/10
+  // (margin 1), inside 9/10 (margin 1).
   expect_found(from_truth("rate", 1e5, rate(1e5), wide_design(), kTestSeeds));
 }
 
@@ -209,12 +210,14 @@ TEST(HiddenEffect, RateFromHistoriesOnTheFieldBatch) {
 
 TEST(HiddenEffect, SurfaceLayerOnTheWideDesign) {
   // A 50 mm top layer 5e5 Pa stronger; the size reported is its thickness h.
-  // Measured: power seeds named 10/10, inside 10/10.
+  // Measured: power seeds named 10/10, inside 10/10; test seeds named 10/10 (margin 1),
+  // inside 10/10 (margin 2).
   expect_found(from_truth("surface_layer", 0.05, layer(0.05, 5e5), wide_design(), kTestSeeds));
 }
 
 TEST(HiddenEffect, MoistureCohesionOnTheFieldBatch) {
   // R + 2e6 Pa per unit moisture, moisture uniform in [0, 0.2] (so up to +4e5 Pa).
+  // Measured: power seeds named 10/10, inside 10/10.
   expect_found(from_truth("moisture_cohesion", 2e6, moisture(2e6), field_batch(), kTestSeeds, 0.2));
 }
 
