@@ -222,7 +222,8 @@ TEST(HiddenEffect, MoistureCohesionOnTheFieldBatch) {
 }
 
 TEST(HiddenEffect, DatumOffsetOnTheWideDesign) {
-  // Depths read 20 mm too deep.
+  // Depths read 20 mm too deep. Measured: power seeds named 10/10, inside 9/10; test seeds
+  // named 10/10 (margin 1), inside 8/10 (margin 0: on its threshold).
   expect_found(from_truth("datum_offset", 0.02, datum(0.02), wide_design(), kTestSeeds));
 }
 
@@ -249,6 +250,7 @@ TEST(HiddenEffect, ObliqueRotationOnTheWideDesign) {
 
 TEST(HiddenEffect, CleanDataGivesNone) {
   // No effect, the field batch with a moisture column (so all six candidates are fitted).
+  // Measured: power seeds none 10/10.
   const Tally t = from_truth("none", 0, {}, field_batch(), kTestSeeds, 0.2);
   EXPECT_GE(t.none, 9) << t.answers;
 }
