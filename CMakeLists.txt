@@ -11,6 +11,7 @@ endif()
 option(SOILPEN_BUILD_TESTS "Build the test suite" ON)
 option(SOILPEN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SOILPEN_WITH_MPI "soilpen reliability splits its samples over MPI ranks (OpenMPI)" OFF)
+option(SOILPEN_WITH_PYTHON "Build the soilpen Python module (pybind11) into build/python" OFF)
 option(SOILPEN_BUILD_FUZZ "Build the libFuzzer targets fuzz/fuzz_*.cpp (clang; see tools/fuzz)" OFF)
 
 find_package(SUNDIALS REQUIRED COMPONENTS cvode arkode nvecserial)
@@ -44,6 +45,11 @@ target_link_libraries(soilpen_core
   PUBLIC SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
          Eigen3::Eigen NLopt::nlopt GSL::gsl tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json fmt::fmt)
+
+if(SOILPEN_WITH_PYTHON)
+  # The module links the static library into a shared object.
+  set_target_properties(soilpen_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 
 if(SOILPEN_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
@@ -133,4 +139,49 @@ if(SOILPEN_BUILD_FUZZ)
     target_link_libraries(${target} PRIVATE soilpen_core)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
+endif()
+
+# The Python module: build/python/soilpen/ holds the package (import with
+# PYTHONPATH=build/python), and `cmake --install` puts it under the prefix's site folder.
+# Debian's python3 (/usr/bin/python3) is the interpreter, where python3-openturns lives.
+if(SOILPEN_WITH_PYTHON)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(soilpen_python ${CMAKE_CURRENT_SOURCE_DIR}/python/src/module.cpp)
+  target_compile_options(soilpen_python PRIVATE ${SOILPEN_WARNINGS})
+  target_link_libraries(soilpen_python PRIVATE soilpen_core)
+  set(SOILPEN_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/python/soilpen)
+  set_target_properties(soilpen_python PROPERTIES OUTPUT_NAME _soilpen
+                        LIBRARY_OUTPUT_DIRECTORY ${SOILPEN_PYTHON_DIR})
+  file(GLOB SOILPEN_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/soilpen/*.py)
+  foreach(source ${SOILPEN_PYTHON_SOURCES})
+    get_filename_component(name ${source} NAME)
+    add_custom_command(TARGET soilpen_python POST_BUILD
+                       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${source} ${SOILPEN_PYTHON_DIR}/${name})
+  endforeach()
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c
+                  "import sysconfig; print(sysconfig.get_path('purelib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
+                  OUTPUT_VARIABLE SOILPEN_PYTHON_SITE OUTPUT_STRIP_TRAILING_WHITESPACE)
+  install(TARGETS soilpen_python LIBRARY DESTINATION ${SOILPEN_PYTHON_SITE}/soilpen)
+  install(FILES ${SOILPEN_PYTHON_SOURCES} DESTINATION ${SOILPEN_PYTHON_SITE}/soilpen)
+  if(SOILPEN_BUILD_TESTS)
+    # The Python tests (pytest) and the examples under docs/examples/, with this build's module.
+    add_test(NAME Python.pytest
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/tests
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    file(GLOB SOILPEN_PYTHON_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples/*.py)
+    set(SOILPEN_PYTHON_TESTS Python.pytest)
+    foreach(example ${SOILPEN_PYTHON_EXAMPLES})
+      get_filename_component(name ${example} NAME_WE)
+      add_test(NAME Python.example.${name} COMMAND ${Python3_EXECUTABLE} ${example}
+               WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+      list(APPEND SOILPEN_PYTHON_TESTS Python.example.${name})
+    endforeach()
+    set_tests_properties(${SOILPEN_PYTHON_TESTS} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}/python;SOILPEN_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};SOILPEN_CLI=$<TARGET_FILE:soilpen>;${SOILPEN_TEST_ENVIRONMENT}"
+      TIMEOUT 900)
+  endif()
 endif()
