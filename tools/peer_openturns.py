@@ -1,13 +1,16 @@
 """soilpen's reliability engine and OpenTURNS side by side (see tools/peer_openturns).
 
-Agreement checks:
-  - every pair of P_f estimates agrees within the combined 95 % intervals:
-    |p1 - p2| <= 1.96 sqrt(se1^2 + se2^2), se from each tool's own interval;
+Agreement checks (the sampling ones are a family of K statistical tests, so each is made at
+the Bonferroni level 0.05 / K: z = Phi^-1(1 - 0.025 / K), about 3.0 for K = 20, and the
+whole family errs with probability <= 5 %; the table shows each tool's own 95 % interval):
+  - every pair of P_f estimates agrees: |p1 - p2| <= z sqrt(se1^2 + se2^2), se from each
+    tool's own 95 % interval (half-width / 1.96);
   - FORM's beta agrees to 1 % between the tools where FORM converges;
-  - the textbook answers lie within each sampling estimate's 95 % interval, and FORM's beta
-    equals the exact one where the limit state is linear.
+  - the textbook answers lie within z se of each sampling estimate, and FORM's beta equals
+    the exact one where the limit state is linear.
 """
 import math
+import statistics
 import sys
 import time
 
@@ -43,12 +46,22 @@ def check(name, ok, detail):
     checks.append((name, ok, detail))
 
 
+def se_of(e):
+    return (e["high"] - e["low"]) / (2 * 1.96)
+
+
+def statistical(name, diff, se, note=""):
+    """A check |diff| <= z se, decided once the family's size K is known."""
+    checks.append((name, None, (diff, se, note)))
+
+
 def agree(case, method, a, b):
-    se_a = (a["high"] - a["low"]) / (2 * 1.96)
-    se_b = (b["high"] - b["low"]) / (2 * 1.96)
-    bound = 1.96 * math.hypot(se_a, se_b)
-    diff = abs(a["p"] - b["p"])
-    check(f"{case} {method}: P_f agree", diff <= bound, f"|diff| {diff:.3g} <= {bound:.3g}")
+    statistical(f"{case} {method}: P_f agree", abs(a["p"] - b["p"]), math.hypot(se_of(a), se_of(b)))
+
+
+def z_family():
+    k = sum(1 for _, ok, _ in checks if ok is None)
+    return statistics.NormalDist().inv_cdf(1 - 0.025 / max(k, 1)), k
 
 
 # ---- OpenTURNS runs -------------------------------------------------------------------
@@ -198,12 +211,14 @@ def compare(case, ls, g_ot, X, n_mc, n_is, n_subset, exact=None, exact_beta=None
     if exact is not None:
         for e, (method, tool) in zip(estimates, [("MC", "soilpen"), ("MC", "OpenTURNS"), ("IS", "soilpen"),
                                                  ("IS", "OpenTURNS"), ("subset", "soilpen"), ("subset", "OpenTURNS")]):
-            covered = e["low"] <= exact <= e["high"]
-            expected_miss = method == "IS" and not single_design_point
-            note = "; expected: sampling about one design point misses the other failure region" if (
-                expected_miss and not covered) else ""
-            check(f"{case} {method} {tool}: covers the exact {exact:.4e}", covered or expected_miss,
-                  f"[{e['low']:.4e}, {e['high']:.4e}]{note}")
+            name = f"{case} {method} {tool}: the exact {exact:.4e}"
+            if method == "IS" and not single_design_point:
+                # Expected to miss: sampling about one design point misses the other region.
+                missed = abs(e["p"] - exact) > 3 * se_of(e)
+                check(name + " (one design point of several)", True,
+                      f"P_f {e['p']:.4e}; {'misses it, as expected' if missed else 'covers it'}")
+            else:
+                statistical(name, abs(e["p"] - exact), se_of(e))
     return form_ours
 
 
@@ -241,8 +256,14 @@ def main():
         u = "-" if point is None else "(" + ", ".join(f"{x:.3f}" for x in point) + ")"
         print(f"| {case} | {method} | {tool} | {p:.4g} | {interval} | {b} | {u} | {calls} | {seconds:.2f} |")
     print()
+    z, k = z_family()
+    print(f"Statistical checks: K = {k}, each at z = {z:.3f} (Bonferroni, family-wise 5 %)\n")
     failed = 0
     for name, ok, detail in checks:
+        if ok is None:
+            diff, se, note = detail
+            ok = diff <= z * se
+            detail = f"|diff| {diff:.3g} <= {z:.2f} x {se:.3g} = {z * se:.3g}{note}"
         print(f"- {'ok' if ok else 'FAILED'}: {name} ({detail})")
         failed += not ok
     print(f"\n{len(checks) - failed} passed, {failed} failed")
