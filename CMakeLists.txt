@@ -97,6 +97,8 @@ if(SOILPEN_BUILD_TESTS)
   # this build's soilpen and its output matched (tools/doc_examples), so the docs cannot rot.
   file(GLOB SOILPEN_DOC_PAGES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/docs/guide/*.md)
   list(PREPEND SOILPEN_DOC_PAGES ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
+  # The Python guide's examples are Python: they run as Python.example.* (docs/examples/).
+  list(FILTER SOILPEN_DOC_PAGES EXCLUDE REGEX "/python\\.md$")
   foreach(page ${SOILPEN_DOC_PAGES})
     get_filename_component(page_name ${page} NAME_WE)
     add_test(NAME DocExamples.${page_name}
