@@ -19,6 +19,7 @@
 #include "soilpen/diagnosis/discrepancy.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
+#include "soilpen/penetration/result_json.hpp"
 #include "soilpen/soil/soil_law.hpp"
 
 namespace soilpen::cli {
@@ -43,14 +44,7 @@ std::string num(double x, const char* unit) {
   return s;
 }
 
-nlohmann::ordered_json law_json(const SoilLaw& soil_law) {
-  const ResistanceLaw& law = soil_law.law;
-  return nlohmann::ordered_json{{"static_Pa", law.static_Pa},
-                                {"inertial_B", law.inertial_B},
-                                {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
-                                {"density_kg_m3", law.density_kg_m3},
-                                {"source", soil_law.from_override ? "override" : "derived"}};
-}
+nlohmann::ordered_json law_json(const SoilLaw& soil_law) { return law_record(soil_law); }
 
 void bad_option(const std::string& option, const std::string& expected, const std::string& got) {
   throw std::invalid_argument(

@@ -26,6 +26,7 @@
 #include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
+#include "soilpen/penetration/result_json.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 #include "soilpen/soil/cavity_expansion.hpp"
 #include "soilpen/soil/hydrostat.hpp"
@@ -86,49 +87,6 @@ void validate_simulate(const SimulateArgs& args) {
     bad_option("--history", "a single --velocity (one history file per run)",
                fmt::format("{} velocities", args.velocities_mps.size()));
   }
-}
-
-json result_json(const TrajectoryResult& r, const SoilLaw& soil_law, const std::string& soil,
-                 const std::string& imitator, const TrajectoryOptions& options) {
-  return json{{"depth_m", r.depth_m},
-              {"path_m", r.path_m},
-              {"time_s", r.time_s},
-              {"impact_velocity_mps", r.impact_velocity_mps},
-              {"impact_angle_deg", r.impact_angle_deg},
-              {"impact_energy_J", r.impact_energy_J},
-              {"soil_work_J", r.soil_work_J},
-              {"gravity_work_J", r.gravity_work_J},
-              {"final_velocity_mps", r.final_velocity_mps},
-              {"final_kinetic_energy_J", r.final_kinetic_energy_J},
-              {"energy_balance_rel_error", r.energy_balance_rel_error},
-              {"peak_force_N", r.peak_force_N},
-              {"peak_force_filtered_N", r.peak_force_filtered_N},
-              {"stop_reason", to_string(r.stop_reason)},
-              {"stop_velocity_mps", options.stop_velocity_mps},
-              {"t_max_s", options.t_max_s},
-              {"steps", r.steps},
-              {"law", law_json(soil_law)},
-              {"soil", soil},
-              {"imitator", imitator}};
-}
-
-/// The cap keys of a simulate record: "cap" true with the cap's outputs, or "cap" false and
-/// no cap keys at all (no [cap] table, or --no-cap).
-void add_cap_json(json& record, const TrajectoryResult& r) {
-  record["cap"] = r.cap.has_value();
-  if (!r.cap) return;
-  const CapResult& c = *r.cap;
-  record["cap_energy_J"] = c.energy_J;
-  record["cap_energy_fraction"] = c.energy_fraction;
-  record["cap_crush_m"] = c.crush_m;
-  record["cap_crush_complete_at_depth_m"] = c.crush_complete_at_depth_m;
-  record["stud_displacement_m"] = c.stud_displacement_m;
-  record["stud_velocity_mps"] = c.stud_velocity_mps;
-  record["cap_peak_face_force_N"] = c.peak_face_force_N;
-  record["criterion_energy_J"] = c.criterion_energy_J;
-  record["energy_threshold_J"] = c.energy_threshold_J;
-  record["margin_J"] = c.margin_J;
-  record["initiated"] = c.initiated;
 }
 
 void print_cap_text(std::ostream& out, const TrajectoryResult& r, const std::string& no_cap) {
@@ -348,9 +306,8 @@ void run_simulate(const SimulateArgs& args, std::ostream& out, const std::string
     impact.velocity_mps = v;
     impact.angle_deg = args.angle_deg;
     TrajectoryResult r = model.solve(impact, options);
-    json record = result_json(r, soil_law, soil_file, imitator_file, options);
+    json record = simulate_record(r, options, law_json(soil_law), soil_file, imitator_file);
     if (!args.fit_file.empty()) record["law"]["source"] = "fit record " + args.fit_file;
-    add_cap_json(record, r);
     if (args.young.enabled()) {
       const auto e = young.estimate(soil, v, args.angle_deg);
       add_young_json(record, e);
