@@ -15,8 +15,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "soilpen/errors.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/penetration/result_json.hpp"
@@ -44,7 +44,9 @@ std::string num(double x, const char* unit) {
   return s;
 }
 
-nlohmann::ordered_json law_json(const SoilLaw& soil_law) { return law_record(soil_law); }
+nlohmann::ordered_json law_json(const SoilLaw& soil_law) {
+  return law_record(soil_law);
+}
 
 void bad_option(const std::string& option, const std::string& expected, const std::string& got) {
   throw std::invalid_argument(

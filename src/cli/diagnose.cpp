@@ -490,7 +490,8 @@ void add_diagnose(CLI::App& app, const Invocation& invocation) {
              "Depth noise model, absolute part a in m: sigma^2 = a^2 + (b depth)^2 "
              "(default: the file's sigma_m, else from the replicates)")
       ->type_name("A");
-  add_option(*sub, "--noise-rel", a.noise_rel, "Depth noise model, relative part b")->type_name("B");
+  add_option(*sub, "--noise-rel", a.noise_rel, "Depth noise model, relative part b")
+      ->type_name("B");
   add_option(*sub, "--stop-velocity", a.stop_velocity_mps,
              "Speed at which the model's depth is taken, m/s (0: at rest; default: the data "
              "file's `# stop_velocity_mps`, else 2.5)")

@@ -24,9 +24,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Each mutation of the valid `base` must be reported as starting with `field` and holding
 /// `got` (the value); the unmutated base must be valid.
 template <typename Options>
-void check(const Options& base,
-           const std::vector<std::tuple<std::function<void(Options&)>, std::string, std::string>>&
-               cases) {
+void check(
+    const Options& base,
+    const std::vector<std::tuple<std::function<void(Options&)>, std::string, std::string>>& cases) {
   EXPECT_EQ(base.validate(), "");
   EXPECT_TRUE(base.valid());
   for (const auto& [mutate, field, got] : cases) {
@@ -48,19 +48,17 @@ using soilpen::TableOptions;
 using soilpen::YoungInputs;
 
 TEST(OptionsValidate, TableOptions) {
-  check<TableOptions>(TableOptions{},
-                      {{[](TableOptions& o) { o.firing_angles_deg.clear(); }, "firing_angles_deg",
-                        "none"},
-                       {[](TableOptions& o) { o.firing_angles_deg = {45, 95}; },
-                        "firing_angles_deg[1]", "95"},
-                       {[](TableOptions& o) { o.firing_angles_deg = {0}; }, "firing_angles_deg[0]",
-                        "0"},
-                       {[](TableOptions& o) { o.firing_angles_deg = {kNaN}; },
-                        "firing_angles_deg[0]", "nan"},
-                       {[](TableOptions& o) { o.target_height_m = kInf; }, "target_height_m",
-                        "inf"},
-                       {[](TableOptions& o) { o.ballistics.gravity_mps2 = 0; },
-                        "ballistics.gravity_mps2", "0"}});
+  check<TableOptions>(
+      TableOptions{},
+      {{[](TableOptions& o) { o.firing_angles_deg.clear(); }, "firing_angles_deg", "none"},
+       {[](TableOptions& o) {
+          o.firing_angles_deg = {45, 95};
+        },
+        "firing_angles_deg[1]", "95"},
+       {[](TableOptions& o) { o.firing_angles_deg = {0}; }, "firing_angles_deg[0]", "0"},
+       {[](TableOptions& o) { o.firing_angles_deg = {kNaN}; }, "firing_angles_deg[0]", "nan"},
+       {[](TableOptions& o) { o.target_height_m = kInf; }, "target_height_m", "inf"},
+       {[](TableOptions& o) { o.ballistics.gravity_mps2 = 0; }, "ballistics.gravity_mps2", "0"}});
 }
 
 TEST(OptionsValidate, BallisticsAndLaunch) {
@@ -89,8 +87,9 @@ TEST(OptionsValidate, CapCalibrationOptions) {
 
 // ShotDesign and DepthNoise throw std::invalid_argument naming "Type.field".
 template <typename Options>
-void check_throwing(const Options& base, const std::string& type,
-                    const std::vector<std::pair<std::function<void(Options&)>, std::string>>& cases) {
+void check_throwing(
+    const Options& base, const std::string& type,
+    const std::vector<std::pair<std::function<void(Options&)>, std::string>>& cases) {
   EXPECT_NO_THROW(base.validate());
   for (const auto& [mutate, field] : cases) {
     Options o = base;
@@ -108,7 +107,10 @@ void check_throwing(const Options& base, const std::string& type,
 TEST(OptionsValidate, ShotDesignAndDepthNoise) {
   check_throwing<ShotDesign>(ShotDesign{}, "ShotDesign",
                              {{[](ShotDesign& o) { o.velocities_mps.clear(); }, "velocities_mps"},
-                              {[](ShotDesign& o) { o.velocities_mps = {35, -1}; }, "velocities_mps"},
+                              {[](ShotDesign& o) {
+                                 o.velocities_mps = {35, -1};
+                               },
+                               "velocities_mps"},
                               {[](ShotDesign& o) { o.angles_deg = {95}; }, "angles_deg"},
                               {[](ShotDesign& o) { o.angles_deg.clear(); }, "angles_deg"},
                               {[](ShotDesign& o) { o.replicates = 0; }, "replicates"}});
@@ -120,11 +122,11 @@ TEST(OptionsValidate, ShotDesignAndDepthNoise) {
 
 TEST(OptionsValidate, YoungInputs) {
   const YoungInputs base{2.0, 0.8, 4.5, 0.082};
-  check<YoungInputs>(base, {{[](YoungInputs& o) { o.s_number = 0; }, "s_number", "0"},
-                            {[](YoungInputs& o) { o.nose_coefficient = kNaN; }, "nose_coefficient",
-                             "nan"},
-                            {[](YoungInputs& o) { o.mass_kg = -1; }, "mass_kg", "-1"},
-                            {[](YoungInputs& o) { o.diameter_m = kInf; }, "diameter_m", "inf"}});
+  check<YoungInputs>(
+      base, {{[](YoungInputs& o) { o.s_number = 0; }, "s_number", "0"},
+             {[](YoungInputs& o) { o.nose_coefficient = kNaN; }, "nose_coefficient", "nan"},
+             {[](YoungInputs& o) { o.mass_kg = -1; }, "mass_kg", "-1"},
+             {[](YoungInputs& o) { o.diameter_m = kInf; }, "diameter_m", "inf"}});
 }
 
 }  // namespace
