@@ -110,8 +110,8 @@ struct Tally {
 // Diagnoses the data of `make(seed)` for seeds first..first+9; `cause` is the right answer
 // and `truth_size` the effect's size in the candidate's constant.
 template <class Make>
-Tally tally(const std::string& cause, double truth_size, int first, const Make& make) {
-  const ForwardSetup setup = hidden_setup();
+Tally tally(const std::string& cause, double truth_size, int first, const Make& make,
+            const ForwardSetup& setup = hidden_setup()) {
   Tally t;
   for (int seed = first; seed < first + kSeeds; ++seed) {
     const DiagnosisData data = make(setup, static_cast<std::uint64_t>(seed));
@@ -239,13 +239,19 @@ double oblique_ratio(const ForwardSetup& setup) {
 
 TEST(HiddenEffect, ObliqueRotationOnTheWideDesign) {
   // Data from the planar (pitching) model through generate_with_effect: the truth has no
-  // pitching model.
-  const double ratio = oblique_ratio(hidden_setup());
-  expect_found(tally("oblique_rotation", ratio, kTestSeeds,
-                     [&](const ForwardSetup& setup, std::uint64_t seed) {
-                       return generate_with_effect(setup, shot_design(wide_design()),
-                                                   {kNoise, 0, seed}, {"oblique_rotation", {}});
-                     }));
+  // pitching model. The runs end at the 20 ms of the study's FE runs, as this test's sizes
+  // were chosen with: given a second, the planar body at 10 m/s and 30 deg pitches nose-up,
+  // broaches and leaves the soil (a negative final depth, refused by the generator).
+  ForwardSetup base = hidden_setup();
+  base.trajectory.t_max_s = 0.02;
+  const double ratio = oblique_ratio(base);
+  expect_found(tally(
+      "oblique_rotation", ratio, kTestSeeds,
+      [&](const ForwardSetup& setup, std::uint64_t seed) {
+        return generate_with_effect(setup, shot_design(wide_design()), {kNoise, 0, seed},
+                                    {"oblique_rotation", {}});
+      },
+      base));
 }
 
 TEST(HiddenEffect, CleanDataGivesNone) {
