@@ -256,6 +256,21 @@ std::string default_data_fit_file(FitTarget target, const std::string& data_file
       .string();
 }
 
+namespace {
+
+/// The record's opening keys: what it is, by which program and command, and its provenance.
+json record_head(const FitDataArgs& args) {
+  return json{{"kind", target_name(args.target)},
+              {"soilpen_version", SOILPEN_VERSION},
+              {"created_utc", utc_timestamp()},
+              {"command", args.command_line},
+              {"provenance", fmt::format("fitted by soilpen {} to the data file below; the "
+                                         "constants are only as good as those data",
+                                         SOILPEN_VERSION)}};
+}
+
+}  // namespace
+
 void run_fit_data(const FitDataArgs& args, std::ostream& out) {
   validate(args);
   const std::string out_file =
@@ -264,13 +279,7 @@ void run_fit_data(const FitDataArgs& args, std::ostream& out) {
   refuse_overwriting_inputs({{"--out", out_file}}, input_files(args));
   LeastSquaresOptions options = fit_options(args);
 
-  json record{{"kind", target_name(args.target)},
-              {"soilpen_version", SOILPEN_VERSION},
-              {"created_utc", utc_timestamp()},
-              {"command", args.command_line},
-              {"provenance", fmt::format("fitted by soilpen {} to the data file below; the "
-                                         "constants are only as good as those data",
-                                         SOILPEN_VERSION)}};
+  json record = record_head(args);
   json data = input_json(args.data_file);
   LeastSquaresReport report;
   // A literal, not a std::string: GCC 12 warns falsely (-Wrestrict) on assigning "N".
