@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "shipped_model.hpp"
 #include "soilpen/body/imitator.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
@@ -28,17 +29,8 @@ using soilpen::ResultInvariants;
 using soilpen::TrajectoryOptions;
 using soilpen::TrajectoryResult;
 
-const soilpen::ResistanceLaw& dry_sand() {
-  static const soilpen::ResistanceLaw law =
-      soilpen::derive_soil_law(
-          soilpen::read_soil(soilpen::default_data_dir() / "soils" / "dry_loose_sand.toml"))
-          .law;
-  return law;
-}
-
-soilpen::Imitator trainer() {
-  return soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
-}
+using soilpen::test::dry_sand;
+using soilpen::test::trainer;
 // The message of the NumericalError check_invariants throws ("" if none).
 std::string violation(const ResultInvariants& r) {
   try {

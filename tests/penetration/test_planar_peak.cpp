@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "shipped_model.hpp"
 #include "soilpen/body/imitator.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
@@ -26,17 +27,8 @@ using soilpen::ResultInvariants;
 using soilpen::TrajectoryOptions;
 using soilpen::TrajectoryResult;
 
-const soilpen::ResistanceLaw& dry_sand() {
-  static const soilpen::ResistanceLaw law =
-      soilpen::derive_soil_law(
-          soilpen::read_soil(soilpen::default_data_dir() / "soils" / "dry_loose_sand.toml"))
-          .law;
-  return law;
-}
-
-soilpen::Imitator trainer() {
-  return soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
-}
+using soilpen::test::dry_sand;
+using soilpen::test::trainer;
 // The planar model's peak force comes from the step ends and the sample grid whether or not
 // the history is kept: the same value both ways, and not 0.
 TEST(PlanarPeakForce, ThePeakIsTheSameWithAndWithoutTheHistory) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "shipped_model.hpp"
 #include "soilpen/body/imitator.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/io/io.hpp"
@@ -27,17 +28,8 @@ using soilpen::ResultInvariants;
 using soilpen::TrajectoryOptions;
 using soilpen::TrajectoryResult;
 
-const soilpen::ResistanceLaw& dry_sand() {
-  static const soilpen::ResistanceLaw law =
-      soilpen::derive_soil_law(
-          soilpen::read_soil(soilpen::default_data_dir() / "soils" / "dry_loose_sand.toml"))
-          .law;
-  return law;
-}
-
-soilpen::Imitator trainer() {
-  return soilpen::read_imitator(soilpen::default_data_dir() / "imitators" / "trainer.toml");
-}
+using soilpen::test::dry_sand;
+using soilpen::test::trainer;
 // a run that stops earlier, or one that keeps no samples (stop_when_cap_settled), is not
 // affected.
 TEST(SampleBound, ARunSamplingBeyondTheCapIsRefusedNamingTMax) {
