@@ -203,9 +203,12 @@ Opened open(const CheckpointOptions& c, const RunIdentity& id, const ParseState&
         if (identity.contains(key) && identity[key] == value) continue;
         changed += fmt::format("{}{}", changed.empty() ? "" : ", ", key);
       }
-      for (const auto& [key, value] : identity.items())
+      for (const auto& item : identity.items()) {
+        // A named copy: clang 14 cannot capture a structured binding in a lambda.
+        const std::string key = item.key();
         if (std::none_of(id.begin(), id.end(), [&](const auto& p) { return p.first == key; }))
           changed += fmt::format("{}{}", changed.empty() ? "" : ", ", key);
+      }
       if (!changed.empty()) changed = "it is of another run (" + changed + " differ)";
     }
     if (changed.empty()) out.state = state;
