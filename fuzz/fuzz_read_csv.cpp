@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fuzz_support.hpp"
+#include "soilpen/io/io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = soilpen::fuzz::write_input(data, size, "table.csv");
