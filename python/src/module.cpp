@@ -388,6 +388,21 @@ py::list failures_list(const std::vector<soilpen::SolverFailure>& failures) {
   return out;
 }
 
+/// The keys every sampling method's result shares, in one order.
+template <class Result>
+py::dict estimate_dict(const char* method, const Result& r,
+                       const std::vector<soilpen::SolverFailure>& failures) {
+  py::dict out;
+  out["method"] = method;
+  out["p_failure"] = r.p_failure;
+  out["ci_low"] = r.ci_low;
+  out["ci_high"] = r.ci_high;
+  out["cov"] = r.cov;
+  out["model_calls"] = r.model_calls;
+  out["solver_failures"] = failures_list(failures);
+  return out;
+}
+
 py::dict monte_carlo(const LimitState& ls, std::uint64_t samples, std::uint64_t seed, int threads,
                      double confidence) {
   soilpen::MonteCarloOptions options;
@@ -401,16 +416,9 @@ py::dict monte_carlo(const LimitState& ls, std::uint64_t samples, std::uint64_t 
     const soilpen::ThreadEvaluator evaluator(threads);
     r = soilpen::crude_monte_carlo(ls.dimension, ls.g, evaluator, options);
   }
-  py::dict out;
-  out["method"] = "mc";
-  out["p_failure"] = r.p_failure;
-  out["ci_low"] = r.ci_low;
-  out["ci_high"] = r.ci_high;
-  out["cov"] = r.cov;
+  py::dict out = estimate_dict("mc", r, r.state.solver_failures);
   out["samples"] = r.state.samples;
   out["failures"] = r.state.failures;
-  out["model_calls"] = r.model_calls;
-  out["solver_failures"] = failures_list(r.state.solver_failures);
   return out;
 }
 
@@ -470,15 +478,8 @@ py::dict importance_sampling(const LimitState& ls, std::vector<double> centre,
     const soilpen::ThreadEvaluator evaluator(threads);
     r = soilpen::importance_sampling(ls.dimension, ls.g, evaluator, centre, options);
   }
-  py::dict out;
-  out["method"] = "is";
-  out["p_failure"] = r.p_failure;
-  out["ci_low"] = r.ci_low;
-  out["ci_high"] = r.ci_high;
-  out["cov"] = r.cov;
+  py::dict out = estimate_dict("is", r, r.state.solver_failures);
   out["samples"] = r.state.samples;
-  out["model_calls"] = r.model_calls;
-  out["solver_failures"] = failures_list(r.state.solver_failures);
   return out;
 }
 
@@ -497,16 +498,9 @@ py::dict subset(const LimitState& ls, std::uint64_t samples_per_level, double p0
     const soilpen::ThreadEvaluator evaluator(threads);
     r = soilpen::subset_simulation(ls.dimension, ls.g, evaluator, options);
   }
-  py::dict out;
-  out["method"] = "subset";
-  out["p_failure"] = r.p_failure;
-  out["ci_low"] = r.ci_low;
-  out["ci_high"] = r.ci_high;
-  out["cov"] = r.cov;
+  py::dict out = estimate_dict("subset", r, r.solver_failures);
   out["levels"] = r.levels.size();
-  out["model_calls"] = r.model_calls;
   out["reached_failure_domain"] = r.reached_failure_domain;
-  out["solver_failures"] = failures_list(r.solver_failures);
   return out;
 }
 
