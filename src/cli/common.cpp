@@ -53,19 +53,20 @@ void bad_option(const std::string& option, const std::string& expected, const st
       printable(fmt::format("{}: expected {}, got {}", option, expected, got)));
 }
 
-void throw_if_invalid(const std::string& why, const std::string& type,
-                      const std::vector<std::pair<std::string, std::string>>& fields) {
-  if (why.empty()) return;
-  for (const auto& [field, option] : fields) {
-    // "field: ..." or "field[i]: ..."
-    if (why.rfind(field, 0) != 0 || why.size() <= field.size()) continue;
-    const char next = why[field.size()];
-    if (next != ':' && next != '[') continue;
-    const auto colon = why.find(": ", field.size());
-    if (colon == std::string::npos) continue;
-    throw std::invalid_argument(printable(option + ": " + why.substr(colon + 2)));
+void throw_as_option(const std::string& why, const std::string& type, const OptionFields& fields) {
+  const std::string prefix = type + ".";
+  if (why.rfind(prefix, 0) == 0) {
+    const std::string rest = why.substr(prefix.size());  // "field: ..." or "field[i]: ..."
+    for (const auto& [field, option] : fields) {
+      if (rest.rfind(field, 0) != 0 || rest.size() <= field.size()) continue;
+      const char next = rest[field.size()];
+      if (next != ':' && next != '[') continue;
+      const auto colon = rest.find(": ", field.size());
+      if (colon == std::string::npos) continue;
+      throw std::invalid_argument(printable(option + ": " + rest.substr(colon + 2)));
+    }
   }
-  throw std::invalid_argument(printable(type + "." + why));
+  throw std::invalid_argument(printable(why));
 }
 
 void require_finite(const nlohmann::ordered_json& value, const std::string& where) {

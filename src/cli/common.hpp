@@ -45,26 +45,25 @@ nlohmann::ordered_json law_json(const SoilLaw& soil_law);
 [[noreturn]] void bad_option(const std::string& option, const std::string& expected,
                              const std::string& got);
 
-/// An options struct's validate() reason ("field: expected ..., got ...") under the name of
-/// the option that set the field: throws std::invalid_argument "--option: expected ..." for
-/// the first `fields` entry {field, option} the reason starts with, else "`type`.reason".
-/// Does nothing when `why` is empty (valid options).
-/// The reason a throwing validate() gives ("" when the options are valid), without its
-/// "Type." prefix, for throw_if_invalid.
+/// Which command-line option sets which field of an options struct: {field, option}.
+using OptionFields = std::vector<std::pair<std::string, std::string>>;
+
+/// Throws a validate() message "`type`.field: expected ..., got ..." as "--option: expected
+/// ..., got ..." for the first `fields` entry whose field it names (also "field[i]"); any
+/// other message (another struct's field) is thrown as it is.
+[[noreturn]] void throw_as_option(const std::string& why, const std::string& type,
+                                  const OptionFields& fields);
+
+/// options.validate(), its message under the name of the option that set the field.
 template <class Options>
-std::string validation_reason(const Options& options, const std::string& type) {
+void validate_as_options(const Options& options, const std::string& type,
+                         const OptionFields& fields) {
   try {
     options.validate();
-    return "";
   } catch (const std::invalid_argument& e) {
-    std::string why = e.what();
-    if (why.rfind(type + ".", 0) == 0) why.erase(0, type.size() + 1);
-    return why;
+    throw_as_option(e.what(), type, fields);
   }
 }
-
-void throw_if_invalid(const std::string& why, const std::string& type,
-                      const std::vector<std::pair<std::string, std::string>>& fields);
 
 /// Every number in `value` must be finite; a NaN or infinity in a result is a numerical
 /// failure, never something to print or record. `where` is the dotted key path for the

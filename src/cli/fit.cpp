@@ -115,11 +115,11 @@ std::string cap_toml(const json& cap, const std::string& record_file, const std:
 
 /// CapCalibrationOptions::validate's reason, under the name of the option that set the field.
 void validate(const FitCapArgs& args) {
-  throw_if_invalid(args.options.validate(), "CapCalibrationOptions",
-                   {{"global_evaluations", "--global-evals"},
-                    {"local_evaluations", "--local-evals"},
-                    {"s1_weight", "--s1-weight"},
-                    {"starts", "--starts"}});
+  validate_as_options(args.options, "CapCalibrationOptions",
+                      {{"global_evaluations", "--global-evals"},
+                       {"local_evaluations", "--local-evals"},
+                       {"s1_weight", "--s1-weight"},
+                       {"starts", "--starts"}});
 }
 
 /// The S1-S6 table and the runs at the study's velocities.

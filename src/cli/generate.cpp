@@ -37,13 +37,13 @@ std::vector<std::string> printable_lines(std::vector<std::string> lines) {
 
 void run_generate(const GenerateArgs& args, std::ostream& out) {
   ShotDesign design{args.velocities_mps, args.angles_deg, args.replicates};
-  throw_if_invalid(validation_reason(design, "ShotDesign"), "ShotDesign",
-                   {{"velocities_mps", "--velocities"},
-                    {"angles_deg", "--angles"},
-                    {"replicates", "--replicates"}});
+  validate_as_options(design, "ShotDesign",
+                      {{"velocities_mps", "--velocities"},
+                       {"angles_deg", "--angles"},
+                       {"replicates", "--replicates"}});
   const DepthNoise noise{args.noise_relative, args.noise_absolute_m, args.seed};
-  throw_if_invalid(validation_reason(noise, "DepthNoise"), "DepthNoise",
-                   {{"relative", "--noise-rel"}, {"absolute_m", "--noise-abs-m"}});
+  validate_as_options(noise, "DepthNoise",
+                      {{"relative", "--noise-rel"}, {"absolute_m", "--noise-abs-m"}});
   if (!args.out_file.empty()) check_output_file("--out", args.out_file);
   HiddenEffect effect;
   if (!args.effect.empty()) {

@@ -154,8 +154,9 @@ void run_table(const TableArgs& args, std::ostream& out) {
   options.firing_angles_deg = args.angles_deg;
   options.target_height_m = args.target_height_m;
   options.trajectory.use_cap = args.use_cap;
-  throw_if_invalid(options.validate(), "TableOptions",
-                   {{"firing_angles_deg", "--angles"}, {"target_height_m", "--target-height-m"}});
+  validate_as_options(
+      options, "TableOptions",
+      {{"firing_angles_deg", "--angles"}, {"target_height_m", "--target-height-m"}});
 
   const std::string charges_file = args.charges_file.empty()
                                        ? (default_data_dir() / "charges.toml").string()

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine.hpp"
+#include "numerics/option_check.hpp"
 #include "soilpen/errors.hpp"
 
 namespace soilpen {
@@ -515,12 +516,7 @@ void DiagnoseOptions::validate() const {
 }
 
 bool DiagnoseOptions::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 Diagnosis diagnose(const ForwardSetup& setup, const DiagnosisData& data,

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "engine.hpp"
+#include "numerics/option_check.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
 
 namespace soilpen {
@@ -114,12 +115,7 @@ void CampaignDesign::validate() const {
 }
 
 bool CampaignDesign::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 std::vector<double> default_power_sizes(const std::string& cause) {

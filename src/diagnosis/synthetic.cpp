@@ -6,6 +6,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "numerics/option_check.hpp"
+
 namespace soilpen {
 
 double NormalStream::uniform() {
@@ -45,12 +47,7 @@ void ShotDesign::validate() const {
 }
 
 bool ShotDesign::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 void DepthNoise::validate() const {
@@ -63,12 +60,7 @@ void DepthNoise::validate() const {
 }
 
 bool DepthNoise::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 double DepthNoise::sigma_m(double depth_m) const {

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string_view>
 
+#include "numerics/option_check.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
 #include "soilpen/penetration/trajectory.hpp"
@@ -185,11 +187,25 @@ struct CalibrationProblem {
 
 }  // namespace
 
+void CapCalibrationOptions::validate() const {
+  constexpr std::string_view type = "CapCalibrationOptions";
+  detail::require_option(global_evaluations > 0, type, "global_evaluations", global_evaluations,
+                         "a budget > 0");
+  detail::require_option(local_evaluations >= 0, type, "local_evaluations", local_evaluations,
+                         "a budget >= 0");
+  detail::require_option(std::isfinite(s1_weight) && s1_weight >= 0, type, "s1_weight", s1_weight,
+                         "a finite weight >= 0");
+  detail::require_option(starts >= 1 && starts <= 1000, type, "starts", starts, "1 to 1000 starts");
+}
+
+bool CapCalibrationOptions::valid() const {
+  return detail::valid_options(*this);
+}
+
 CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
                              const CapCalibrationOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("calibrate_cap: the imitator has no cap");
-  if (const std::string why = options.validate(); !why.empty())
-    throw std::invalid_argument("CapCalibrationOptions." + why);
+  options.validate();
   const CalibrationProblem problem{&imitator, &law, &options};
   const double max_face_mm = 0.98 * imitator.diameter_m * 1e3;
   CapCalibration out;

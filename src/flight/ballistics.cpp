@@ -8,8 +8,10 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "numerics/ode.hpp"
+#include "numerics/option_check.hpp"
 #include "soilpen/errors.hpp"
 
 namespace soilpen {
@@ -20,25 +22,31 @@ bool DragSpec::valid() const {
          std::isfinite(air_density_kg_m3) && air_density_kg_m3 >= 0;
 }
 
-std::string LaunchConditions::validate() const {
-  if (!(std::isfinite(muzzle_velocity_mps) && muzzle_velocity_mps > 0))
-    return fmt::format("muzzle_velocity_mps: expected a finite velocity > 0 m/s, got {}",
-                       muzzle_velocity_mps);
-  if (!(std::isfinite(elevation_deg) && elevation_deg > 0 && elevation_deg < 90))
-    return fmt::format("elevation_deg: expected an angle in (0, 90) degrees, got {}",
-                       elevation_deg);
-  if (!std::isfinite(target_height_m))
-    return fmt::format("target_height_m: expected a finite height, got {}", target_height_m);
-  return "";
+void LaunchConditions::validate() const {
+  constexpr std::string_view type = "LaunchConditions";
+  detail::require_option(std::isfinite(muzzle_velocity_mps) && muzzle_velocity_mps > 0, type,
+                         "muzzle_velocity_mps", muzzle_velocity_mps, "a finite velocity > 0 m/s");
+  detail::require_option(std::isfinite(elevation_deg) && elevation_deg > 0 && elevation_deg < 90,
+                         type, "elevation_deg", elevation_deg, "an angle in (0, 90) degrees");
+  detail::require_option(std::isfinite(target_height_m), type, "target_height_m", target_height_m,
+                         "a finite height");
 }
 
-std::string BallisticsOptions::validate() const {
-  if (!(std::isfinite(gravity_mps2) && gravity_mps2 > 0))
-    return fmt::format("gravity_mps2: expected a finite value > 0, got {}", gravity_mps2);
-  if (!(std::isfinite(rel_tol) && rel_tol > 0 && rel_tol <= 1e-4))
-    return fmt::format("rel_tol: expected a tolerance in (0, 1e-4], got {}", rel_tol);
-  if (max_steps <= 0) return fmt::format("max_steps: expected a count > 0, got {}", max_steps);
-  return "";
+bool LaunchConditions::valid() const {
+  return detail::valid_options(*this);
+}
+
+void BallisticsOptions::validate() const {
+  constexpr std::string_view type = "BallisticsOptions";
+  detail::require_option(std::isfinite(gravity_mps2) && gravity_mps2 > 0, type, "gravity_mps2",
+                         gravity_mps2, "a finite value > 0");
+  detail::require_option(std::isfinite(rel_tol) && rel_tol > 0 && rel_tol <= 1e-4, type, "rel_tol",
+                         rel_tol, "a tolerance in (0, 1e-4]");
+  detail::require_option(max_steps > 0, type, "max_steps", max_steps, "a count > 0");
+}
+
+bool BallisticsOptions::valid() const {
+  return detail::valid_options(*this);
 }
 
 namespace {
@@ -55,10 +63,8 @@ constexpr int kRootCount = 2;
 
 BallisticResult fly(const LaunchConditions& launch, double mass_kg, double diameter_m,
                     const DragSpec& drag, const BallisticsOptions& options) {
-  if (const std::string why = launch.validate(); !why.empty())
-    throw std::invalid_argument("launch: " + why);
-  if (const std::string why = options.validate(); !why.empty())
-    throw std::invalid_argument("BallisticsOptions: " + why);
+  launch.validate();
+  options.validate();
   if (!drag.valid())
     throw std::invalid_argument(
         "DragSpec: expected finite Cd >= 0, reference area >= 0 and air density >= 0");

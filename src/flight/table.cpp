@@ -8,22 +8,30 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+
+#include "numerics/option_check.hpp"
 
 namespace soilpen {
 
-std::string TableOptions::validate() const {
-  if (firing_angles_deg.empty()) return "firing_angles_deg: expected at least one angle, got none";
+void TableOptions::validate() const {
+  constexpr std::string_view type = "TableOptions";
+  detail::require_option(!firing_angles_deg.empty(), type, "firing_angles_deg", "none",
+                         "at least one angle");
   for (std::size_t i = 0; i < firing_angles_deg.size(); ++i) {
     const double a = firing_angles_deg[i];
     if (!(std::isfinite(a) && a > 0 && a < 90))
-      return fmt::format("firing_angles_deg[{}]: expected an angle in (0, 90) degrees, got {}", i,
-                         a);
+      detail::check_option(false, fmt::format("{}.firing_angles_deg[{}]", type, i),
+                           "an angle in (0, 90) degrees", a);
   }
-  if (!std::isfinite(target_height_m))
-    return fmt::format("target_height_m: expected a finite height, got {}", target_height_m);
-  if (const std::string why = ballistics.validate(); !why.empty()) return "ballistics." + why;
-  if (!trajectory.valid()) return "trajectory: expected valid trajectory options";
-  return "";
+  detail::require_option(std::isfinite(target_height_m), type, "target_height_m", target_height_m,
+                         "a finite height");
+  ballistics.validate();  // "BallisticsOptions.<field>: ..."
+  trajectory.validate();  // "TrajectoryOptions.<field>: ..."
+}
+
+bool TableOptions::valid() const {
+  return detail::valid_options(*this);
 }
 
 const SoilLaw& cached_soil_law(const Soil& soil) {
@@ -40,8 +48,7 @@ const SoilLaw& cached_soil_law(const Soil& soil) {
 std::vector<TableRow> charge_angle_table(const std::vector<Soil>& soils, const Imitator& imitator,
                                          const std::vector<Charge>& charges,
                                          const TableOptions& options) {
-  if (const std::string why = options.validate(); !why.empty())
-    throw std::invalid_argument("TableOptions." + why);
+  options.validate();
   const DragSpec drag = imitator.drag.value_or(DragSpec{});
   std::vector<TableRow> rows;
   for (const Soil& soil : soils) {

@@ -37,12 +37,7 @@ void LeastSquaresOptions::validate() const {
 }
 
 bool LeastSquaresOptions::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 namespace {

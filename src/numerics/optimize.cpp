@@ -99,12 +99,7 @@ void OptimizerOptions::validate() const {
 }
 
 bool OptimizerOptions::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 namespace {

@@ -94,12 +94,7 @@ void CfcFilterOptions::validate() const {
 }
 
 bool CfcFilterOptions::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,

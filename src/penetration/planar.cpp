@@ -78,12 +78,7 @@ void PlanarOptions::validate() const {
 }
 
 bool PlanarOptions::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 const char* to_string(PlanarStop reason) {

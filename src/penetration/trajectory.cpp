@@ -46,12 +46,7 @@ void TrajectoryOptions::validate() const {
 }
 
 bool TrajectoryOptions::valid() const {
-  try {
-    validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
+  return detail::valid_options(*this);
 }
 
 const char* to_string(StopReason reason) {

@@ -5,11 +5,26 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string_view>
+#include <utility>
+
+#include "numerics/option_check.hpp"
 
 namespace soilpen {
 
+void YoungInputs::validate() const {
+  constexpr std::string_view type = "YoungInputs";
+  const std::pair<const char*, double> fields[] = {{"s_number", s_number},
+                                                   {"nose_coefficient", nose_coefficient},
+                                                   {"mass_kg", mass_kg},
+                                                   {"diameter_m", diameter_m}};
+  for (const auto& [name, value] : fields)
+    detail::require_option(std::isfinite(value) && value > 0, type, name, value,
+                           "a finite value > 0");
+}
+
 bool YoungInputs::valid() const {
-  return validate().empty();
+  return detail::valid_options(*this);
 }
 
 double young_nose_coefficient(const NoseProfile& nose, double diameter_m) {

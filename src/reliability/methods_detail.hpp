@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "numerics/option_check.hpp"
 #include "soilpen/reliability/reliability.hpp"
 
 namespace soilpen::reliability_detail {
@@ -29,24 +30,8 @@ enum : std::uint32_t {
   kStreamDesignSearch = 6,
 };
 
-/// An options field's check: throws std::invalid_argument "Struct.field: expected ..., got
-/// value" unless ok (the validate() of every options struct).
-template <class T>
-void check_option(bool ok, std::string_view where, std::string_view expected, const T& value) {
-  if (!ok)
-    throw std::invalid_argument(fmt::format("{}: expected {}, got {}", where, expected, value));
-}
-
-/// valid() of an options struct: validate() without the reason.
-template <class Options>
-bool valid_options(const Options& o) {
-  try {
-    o.validate();
-    return true;
-  } catch (const std::invalid_argument&) {
-    return false;
-  }
-}
+using detail::check_option;
+using detail::valid_options;
 
 /// g(u), with a NaN or a NumericalError turned into g = -inf and the message (reliability.hpp).
 Evaluation evaluate_one(const LimitStateFunction& g, std::span<const double> u);

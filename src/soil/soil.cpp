@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <string_view>
+
+#include "numerics/option_check.hpp"
 
 namespace soilpen {
 
@@ -29,13 +32,19 @@ double Mat14Constants::yield_slope(double p) const {
   return 0.0;  // outside the yield surface's domain: zero strength, zero slope
 }
 
-std::string ResistanceFitOptions::validate() const {
-  if (!(std::isfinite(velocity_low_mps) && velocity_low_mps > 0))
-    return "velocity_range_mps: a low end > 0 m/s";
-  if (!(std::isfinite(velocity_high_mps) && velocity_high_mps > velocity_low_mps))
-    return "velocity_range_mps: a finite high end above the low end";
-  if (samples < 3) return "samples: at least 3 points in the fitted range";
-  return "";
+void ResistanceFitOptions::validate() const {
+  constexpr std::string_view type = "ResistanceFitOptions";
+  detail::require_option(std::isfinite(velocity_low_mps) && velocity_low_mps > 0, type,
+                         "velocity_low_mps", velocity_low_mps, "a low end > 0 m/s");
+  detail::require_option(std::isfinite(velocity_high_mps) && velocity_high_mps > velocity_low_mps,
+                         type, "velocity_high_mps", velocity_high_mps,
+                         "a finite high end above the low end");
+  detail::require_option(samples >= 3, type, "samples", samples,
+                         "at least 3 points in the fitted range");
+}
+
+bool ResistanceFitOptions::valid() const {
+  return detail::valid_options(*this);
 }
 
 }  // namespace soilpen

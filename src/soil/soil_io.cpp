@@ -153,10 +153,11 @@ Soil read_soil(const fs::path& path) {
       options.velocity_low_mps = range[0];
       options.velocity_high_mps = range[1];
     }
-    if (const std::string reason = options.validate(); !reason.empty()) {
+    if (!options.valid()) {
       throw InputError(path.string(), line_of(*t.find("velocity_range_mps")),
                        "resistance_fit.velocity_range_mps",
-                       "[low, high] with 0 < low < high (" + reason + ")");
+                       fmt::format("[low, high] with 0 < low < high, got [{}, {}]",
+                                   options.velocity_low_mps, options.velocity_high_mps));
     }
     soil.resistance_fit = options;
   }

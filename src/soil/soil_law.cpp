@@ -69,8 +69,7 @@ CavityExpansionTable sweep_or_even_table(const Mat14Constants& mat14, const Hydr
 
 std::vector<double> resistance_fit_velocities(const ResistanceFitOptions& fit,
                                               const CavityExpansionOptions& cavity) {
-  if (const std::string reason = fit.validate(); !reason.empty())
-    throw std::invalid_argument("ResistanceFitOptions: " + reason);
+  fit.validate();
   if (!cavity.valid()) throw std::invalid_argument("CavityExpansionOptions: invalid");
   const double lo = fit.velocity_low_mps, hi = fit.velocity_high_mps;
   const double step = std::log(hi / lo) / (fit.samples - 1);

@@ -12,7 +12,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -93,22 +92,9 @@ struct CapCalibrationOptions {
   /// +25 % from 45 m/s, S6 gain >= 5 % of the threshold), so that a calibrated cap meets them
   /// robustly rather than by round-off at a bound. The checks keep the study's bounds.
   bool interior_margins = false;
-  /// "" when valid, else the wrong field, what it should be and its value.
-  std::string validate() const {
-    if (global_evaluations <= 0)
-      return "global_evaluations: expected a budget > 0, got " + std::to_string(global_evaluations);
-    if (local_evaluations < 0)
-      return "local_evaluations: expected a budget >= 0, got " + std::to_string(local_evaluations);
-    if (!(std::isfinite(s1_weight) && s1_weight >= 0)) {
-      std::ostringstream s;  // shortest form, as a message shows numbers (not "%f")
-      s << "s1_weight: expected a finite weight >= 0, got " << s1_weight;
-      return s.str();
-    }
-    if (starts < 1 || starts > 1000)
-      return "starts: expected 1 to 1000 starts, got " + std::to_string(starts);
-    return "";
-  }
-  bool valid() const { return validate().empty(); }
+  /// Throws std::invalid_argument naming the wrong field, what it expects and its value.
+  void validate() const;
+  bool valid() const;
 };
 
 /// Free constants: collapse coefficient k, face diameter, the three zone strokes and

@@ -24,20 +24,20 @@ struct LaunchConditions {
   double muzzle_velocity_mps = 45;
   double elevation_deg = 60;   ///< firing angle to the horizontal, in (0, 90)
   double target_height_m = 0;  ///< ground height relative to the muzzle (negative below)
-  /// Finite values, muzzle velocity > 0, elevation in the open interval (0, 90): "" when
-  /// valid, else the wrong field, what it should be and its value.
-  std::string validate() const;
-  bool valid() const { return validate().empty(); }
+  /// Finite values, muzzle velocity > 0, elevation in the open interval (0, 90): throws
+  /// std::invalid_argument naming the wrong field, what it expects and its value.
+  void validate() const;
+  bool valid() const;
 };
 
 struct BallisticsOptions {
   double gravity_mps2 = 9.80665;
   double rel_tol = 1e-10;
   long max_steps = 100000;
-  /// Finite gravity > 0, rel_tol in (0, 1e-4], max_steps > 0: "" when valid, else the
-  /// wrong field, what it should be and its value.
-  std::string validate() const;
-  bool valid() const { return validate().empty(); }
+  /// Finite gravity > 0, rel_tol in (0, 1e-4], max_steps > 0: throws
+  /// std::invalid_argument naming the wrong field, what it expects and its value.
+  void validate() const;
+  bool valid() const;
 };
 
 struct BallisticResult {

@@ -30,10 +30,10 @@ struct TableOptions {
   BallisticsOptions ballistics;
   TrajectoryOptions trajectory;
   /// Firing angles (at least one) in (0, 90) degrees, a finite target height, valid
-  /// ballistics and trajectory options: "" when valid, else the wrong field, what it should
-  /// be and its value.
-  std::string validate() const;
-  bool valid() const { return validate().empty(); }
+  /// ballistics and trajectory options: throws std::invalid_argument naming the
+  /// wrong field, what it expects and its value.
+  void validate() const;
+  bool valid() const;
 };
 
 /// The law of a soil, derived on first use and kept for the process (keyed by the soil's

@@ -16,7 +16,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,20 +35,9 @@ struct YoungInputs {
   double nose_coefficient = 0;  ///< N, > 0
   double mass_kg = 0;           ///< > 0
   double diameter_m = 0;        ///< > 0
-  /// Every field finite and > 0: "" when valid, else the wrong field and its value.
-  std::string validate() const {
-    const std::pair<const char*, double> fields[] = {{"s_number", s_number},
-                                                     {"nose_coefficient", nose_coefficient},
-                                                     {"mass_kg", mass_kg},
-                                                     {"diameter_m", diameter_m}};
-    for (const auto& [name, value] : fields) {
-      if (std::isfinite(value) && value > 0) continue;
-      std::ostringstream s;
-      s << name << ": expected a finite value > 0, got " << value;
-      return s.str();
-    }
-    return "";
-  }
+  /// Every field finite and > 0; throws std::invalid_argument naming the wrong field, what
+  /// it expects and its value.
+  void validate() const;
   bool valid() const;
 };
 

@@ -44,8 +44,9 @@ struct ResistanceFitOptions {
   double velocity_low_mps = kDefaultLowMps;
   double velocity_high_mps = kDefaultHighMps;
   int samples = 12;  ///< table points inside the range (more continue the spacing outside)
-  /// Empty when valid, else the reason naming the field.
-  std::string validate() const;
+  /// Throws std::invalid_argument naming the wrong field, what it expects and its value.
+  void validate() const;
+  bool valid() const;
 };
 
 struct Soil {
