@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -68,6 +69,15 @@ json map_json(const DiscrepancyMap& m) {
               {"mean", m.mean}};
 }
 
+/// The planar model's depth over the straight model's, at one shot's conditions.
+json depth_ratio_json(const DepthRatio& r) {
+  return json{{"angle_deg", r.angle_deg},
+              {"velocity_mps", r.velocity_mps},
+              {"estimate", r.value},
+              {"ci_low", number_or_null(r.low)},
+              {"ci_high", number_or_null(r.high)}};
+}
+
 json candidate_json(const CandidateResult& c) {
   json j{{"name", c.name}, {"fitted", c.fitted}};
   if (!c.fitted) {
@@ -86,6 +96,7 @@ json candidate_json(const CandidateResult& c) {
                      {"ci_low", number_or_null(c.size_low)},
                      {"ci_high", number_or_null(c.size_high)}};
   }
+  if (c.depth_ratio.computed) j["depth_ratio"] = depth_ratio_json(c.depth_ratio);
   json constants = json::array();
   for (const FittedConstant& f : c.report.constants) constants.push_back(fitted_constant_json(f));
   j["constants"] = std::move(constants);
@@ -103,6 +114,21 @@ void run_power(const DiagnoseArgs& args, const ForwardSetup& setup, const Diagno
   const CampaignDesign design = read_campaign_design(args.design_file);
   if (args.repeats < 1 || args.repeats > 1000)
     bad_option("--repeats", "1 to 1000 repeats per size", fmt::format("{}", args.repeats));
+  // The oblique rotation is tried at the imitator's own centre of mass, which its file may
+  // place outside the bounds the diagnosis fits it in.
+  const std::vector<std::string>& tried = options.candidates;
+  if (std::find(tried.begin(), tried.end(), "oblique_rotation") != tried.end()) {
+    const std::unique_ptr<Candidate> oblique = make_candidate("oblique_rotation");
+    const double own = default_power_sizes("oblique_rotation", setup).front();
+    if (!oblique->effect_error({own}, setup).empty()) {
+      const FreeConstant c = oblique->constants(DiagnosisData{}, setup).front();
+      throw InputError(imitator_file_or_default(args.imitator_file), 0,
+                       "centre_of_mass_from_tip_mm",
+                       fmt::format("a centre of mass {:.6g} to {:.6g} mm from the tip (0.2 to 0.8 "
+                                   "of length_mm) for the oblique_rotation power runs, got {:.6g}",
+                                   1e3 * c.lower, 1e3 * c.upper, 1e3 * own));
+    }
+  }
   const bool progress = args.format == Format::text;
   const std::vector<PowerResult> results = power_analysis(
       setup, design, options.candidates, args.repeats, options,
@@ -216,6 +242,7 @@ json diagnosis_json(const DiagnoseArgs& args, const Diagnosis& d) {
                   {"estimate", b.size},
                   {"ci_low", number_or_null(b.size_low)},
                   {"ci_high", number_or_null(b.size_high)}};
+    if (b.depth_ratio.computed) effect["depth_ratio"] = depth_ratio_json(b.depth_ratio);
   }
   json suggested = json::array();
   for (const SuggestedShot& s : d.suggested) {
@@ -294,6 +321,13 @@ void print_diagnosis(std::ostream& out, const DiagnoseArgs& args, const Diagnosi
                        record["effect"]["estimate"].get<double>(),
                        d.candidates[static_cast<std::size_t>(d.best)].size_low,
                        d.candidates[static_cast<std::size_t>(d.best)].size_high);
+    const DepthRatio& r = d.candidates[static_cast<std::size_t>(d.best)].depth_ratio;
+    if (r.computed) {
+      out << fmt::format(
+          "  depth planar / straight at {:g} deg, {:.4g} m/s: {:.4g} (95 % interval {:.4g} .. "
+          "{:.4g})\n",
+          r.angle_deg, r.velocity_mps, r.value, r.low, r.high);
+    }
   }
   out << fmt::format(
       "  RMSE {:.4g} -> {:.4g} m, cross-validated {:.4g} -> {:.4g} m (gain {:.1f} %)\n\n",

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 #include <ostream>
+#include <stdexcept>
 
 #include "common.hpp"
 #include "soilpen/body/imitator.hpp"
@@ -106,6 +107,11 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
   const StopVelocity stop = resolve_stop_velocity(args.stop_velocity_mps, "", law);
   setup.trajectory.stop_velocity_mps = stop.mps;
 
+  if (!args.effect.empty()) {
+    // The count of values, and bounds that depend on the body (the centre of mass).
+    const std::string why = make_candidate(args.effect)->effect_error(args.effect_values, setup);
+    if (!why.empty()) throw std::invalid_argument("--values: " + why);
+  }
   DiagnosisData data;
   if (extended) {
     data = generate_with_effect(setup, design, noise, effect, histories, args.moisture_max);

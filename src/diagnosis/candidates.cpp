@@ -9,6 +9,7 @@
 
 #include "soilpen/diagnosis/discrepancy.hpp"
 #include "soilpen/errors.hpp"
+#include "soilpen/penetration/planar.hpp"
 
 namespace soilpen {
 
@@ -19,10 +20,17 @@ std::string Candidate::not_applicable(const DiagnosisData&) const {
 }
 
 std::vector<std::vector<double>> Candidate::starts(const DiagnosisData& data,
-                                                   const ResistanceLaw& base) const {
+                                                   const ForwardSetup& setup) const {
   std::vector<double> start;
-  for (const FreeConstant& c : constants(data, base)) start.push_back(c.initial);
+  for (const FreeConstant& c : constants(data, setup)) start.push_back(c.initial);
   return {start};
+}
+
+std::string Candidate::effect_error(const std::vector<double>& values,
+                                    const ForwardSetup& setup) const {
+  const std::size_t need = constants(DiagnosisData{}, setup).size();
+  if (values.size() == need) return {};
+  return fmt::format("hidden effect '{}' needs {} value(s), got {}", name(), need, values.size());
 }
 
 namespace {
@@ -43,9 +51,9 @@ class RateCandidate final : public Candidate {
     return "velocity-linear (strain-rate) resistance C vn; signature: a trend with velocity";
   }
   std::vector<FreeConstant> constants(const DiagnosisData&,
-                                      const ResistanceLaw& base) const override {
+                                      const ForwardSetup& setup) const override {
     // C may also be below the base law's value (down to 0 in all).
-    return {{"C_Pa_s_per_m", 0.0, -base.linear_Pa_s_per_m, 1e6, 1e4}};
+    return {{"C_Pa_s_per_m", 0.0, -setup.law.linear_Pa_s_per_m, 1e6, 1e4}};
   }
   void apply(const std::vector<double>& extra, const Observation&, ShotModel& m) const override {
     m.law.linear_Pa_s_per_m += extra[0];
@@ -60,7 +68,7 @@ class MoistureCandidate final : public Candidate {
     return "static strength grows with the moisture covariate, R + c moisture; signature: "
            "residuals correlate with moisture";
   }
-  std::vector<FreeConstant> constants(const DiagnosisData&, const ResistanceLaw&) const override {
+  std::vector<FreeConstant> constants(const DiagnosisData&, const ForwardSetup&) const override {
     return {{"c_Pa_per_moisture", 0.0, 0.0, 5e7, 1e5}};
   }
   std::string not_applicable(const DiagnosisData& data) const override {
@@ -90,7 +98,7 @@ class DatumCandidate final : public Candidate {
     return "depths read from a shifted datum, depth + d; signature: a constant offset";
   }
   std::vector<FreeConstant> constants(const DiagnosisData& data,
-                                      const ResistanceLaw&) const override {
+                                      const ForwardSetup&) const override {
     const double span = std::max(0.05, max_depth(data));
     return {{"d_m", 0.0, -span, span, 0.01}};
   }
@@ -108,7 +116,7 @@ class OverburdenCandidate final : public Candidate {
     return "static strength grows with depth, R + k rho g z; signature: deep shots "
            "over-predicted";
   }
-  std::vector<FreeConstant> constants(const DiagnosisData&, const ResistanceLaw&) const override {
+  std::vector<FreeConstant> constants(const DiagnosisData&, const ForwardSetup&) const override {
     return {{"k", 0.0, 0.0, 5000.0, 10.0}};
   }
   void apply(const std::vector<double>& extra, const Observation&, ShotModel& m) const override {
@@ -126,12 +134,12 @@ class SurfaceLayerCandidate final : public Candidate {
            "largest at low velocity";
   }
   std::vector<FreeConstant> constants(const DiagnosisData& data,
-                                      const ResistanceLaw&) const override {
+                                      const ForwardSetup&) const override {
     const double depth = std::max(0.05, max_depth(data));
     return {{"h_m", 0.25 * depth, 0.002, depth, 0.01}, {"layer_Pa", 0.0, 0.0, 2e7, 1e5}};
   }
   std::vector<std::vector<double>> starts(const DiagnosisData& data,
-                                          const ResistanceLaw&) const override {
+                                          const ForwardSetup&) const override {
     const double depth = std::max(0.05, max_depth(data));
     return {{0.1 * depth, 0.0}, {0.3 * depth, 0.0}, {0.6 * depth, 0.0}};
   }
@@ -143,16 +151,30 @@ class SurfaceLayerCandidate final : public Candidate {
 };
 
 /// oblique_rotation: the body pitches at oblique entry - the planar (3-DOF) model instead
-/// of the straight path, with the same R and B (no constants of its own).
+/// of the straight path, with the same R and B and the body's centre of mass G (from the
+/// tip) free. G is what the pitching depends on most and what the imitator files least
+/// know (planar.hpp: derived for a uniform solid unless given), so it is fitted; it starts
+/// at the imitator's own value. Bounds 0.2 - 0.8 of the overall length: G inside the front
+/// fifth would put most of the mass in the nose tip (the trainer's ogive ends at 0.28 of
+/// the length), inside the rear fifth most of it in the tail, where a finned round with its
+/// centre of pressure at the fins would be statically unstable in flight; the bounds also
+/// keep G off the body's ends, where mass_properties refuses it.
 class ObliqueRotationCandidate final : public Candidate {
  public:
+  static constexpr double kForward = 0.2, kAft = 0.8;  // of the overall length
+
   std::string name() const override { return "oblique_rotation"; }
   std::string physics() const override {
-    return "the body pitches at oblique entry (planar model); signature: a trend with angle, "
-           "shallow angles over-predicted";
+    return "the body pitches at oblique entry (planar model, centre of mass free); signature: "
+           "a trend with angle, shallow angles over-predicted";
   }
-  std::vector<FreeConstant> constants(const DiagnosisData&, const ResistanceLaw&) const override {
-    return {};
+  std::vector<FreeConstant> constants(const DiagnosisData&,
+                                      const ForwardSetup& setup) const override {
+    const double length = setup.imitator.length_m;
+    const double lower = kForward * length, upper = kAft * length;
+    const double own = mass_properties(setup.imitator).centre_of_mass_from_tip_m;
+    return {
+        {"centre_of_mass_from_tip_m", std::clamp(own, lower, upper), lower, upper, 0.1 * length}};
   }
   std::string not_applicable(const DiagnosisData& data) const override {
     const auto& rows = data.observations.rows;
@@ -164,8 +186,26 @@ class ObliqueRotationCandidate final : public Candidate {
         "factor the fitted R and B absorb (shots at two or more angles are needed)",
         rows.empty() ? 0.0 : rows.front().angle_deg);
   }
-  void apply(const std::vector<double>&, const Observation&, ShotModel& m) const override {
+  /// No value: the imitator's own centre of mass; one: a centre of mass inside the bounds.
+  std::string effect_error(const std::vector<double>& values,
+                           const ForwardSetup& setup) const override {
+    if (values.empty()) return {};
+    if (values.size() > 1) {
+      return fmt::format(
+          "hidden effect 'oblique_rotation' takes one value (the centre of mass from the tip, "
+          "m) or none (the imitator's own), got {}",
+          values.size());
+    }
+    const FreeConstant c = constants(DiagnosisData{}, setup).front();
+    if (values[0] >= c.lower && values[0] <= c.upper) return {};
+    return fmt::format(
+        "hidden effect 'oblique_rotation': centre_of_mass_from_tip_m = {} m is outside the "
+        "body: expected {} to {} m ({} to {} of the imitator's length {} m)",
+        values[0], c.lower, c.upper, kForward, kAft, setup.imitator.length_m);
+  }
+  void apply(const std::vector<double>& extra, const Observation&, ShotModel& m) const override {
     m.planar = true;
+    if (!extra.empty()) m.centre_of_mass_from_tip_m = extra[0];
   }
 };
 

@@ -18,7 +18,7 @@
 
 namespace soilpen {
 
-using diagnosis_detail::derived_size;
+using diagnosis_detail::depth_ratio;
 using diagnosis_detail::Engine;
 using diagnosis_detail::score;
 using diagnosis_detail::trend;
@@ -73,7 +73,7 @@ void warm_start(const FitContext& ctx, const Candidate& candidate, const LeastSq
          std::clamp(ctx.setup.law.inertial_B, constants[1].lower, constants[1].upper)});
   }
   std::vector<std::vector<double>> starts;  // full vectors (R, B, extension...)
-  for (const std::vector<double>& extra_start : candidate.starts(ctx.data, ctx.setup.law)) {
+  for (const std::vector<double>& extra_start : candidate.starts(ctx.data, ctx.setup)) {
     for (const std::vector<double>& r : rb_starts) {
       std::vector<double> start = r;
       start.insert(start.end(), extra_start.begin(), extra_start.end());
@@ -118,7 +118,7 @@ CandidateResult fit_candidate(const FitContext& ctx, const Candidate& candidate)
     std::vector<FreeConstant> constants = ctx.baseline_constants;
     constants[0].initial = ctx.theta0[0];
     constants[1].initial = ctx.theta0[1];
-    const std::vector<FreeConstant> extra = candidate.constants(ctx.data, ctx.setup.law);
+    const std::vector<FreeConstant> extra = candidate.constants(ctx.data, ctx.setup);
     constants.insert(constants.end(), extra.begin(), extra.end());
     if (ctx.engine.residual_count() <= constants.size() + 1) {
       throw InputError(
@@ -131,14 +131,23 @@ CandidateResult fit_candidate(const FitContext& ctx, const Candidate& candidate)
     result.report = fit_least_squares(problem_for(ctx.engine, &candidate, constants), local);
     result.fitted = true;
     score(result, ctx.data.observations.rows.size());
-    if (extra.empty()) {
-      derived_size(ctx.setup, ctx.data, candidate, result);
-    } else {
+    const std::vector<double>& theta = result.report.optimization.values;
+    ShotModel probe;
+    candidate.apply(std::vector<double>(theta.begin() + 2, theta.end()),
+                    ctx.data.observations.rows.front(), probe);
+    if (probe.planar) depth_ratio(ctx.setup, ctx.data, candidate, result);
+    if (!extra.empty()) {
       const FittedConstant& size = result.report.constants[2 + candidate.size_index()];
       result.size_name = size.name;
       result.size = size.value;
       result.size_low = size.ci_low;
       result.size_high = size.ci_high;
+    } else if (result.depth_ratio.computed) {
+      // No constant of its own: the size is what the extension does to the depth.
+      result.size_name = fmt::format("depth_ratio_at_{}_deg", result.depth_ratio.angle_deg);
+      result.size = result.depth_ratio.value;
+      result.size_low = result.depth_ratio.low;
+      result.size_high = result.depth_ratio.high;
     }
   } catch (const NumericalError& e) {
     result.failure = std::string("the fit failed: ") + e.what();

@@ -80,7 +80,10 @@ TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
   planar.t_max_s = options.t_max_s;
   planar.gravity_mps2 = options.gravity_mps2;
   planar.record_history = options.record_history;
-  const PlanarResult p = PlanarModel(imitator, model.law).solve(impact, planar);
+  Imitator body = imitator;
+  if (model.centre_of_mass_from_tip_m)
+    body.centre_of_mass_from_tip_m = model.centre_of_mass_from_tip_m;
+  const PlanarResult p = PlanarModel(body, model.law).solve(impact, planar);
   TrajectoryResult r;
   r.depth_m = p.depth_m;
   r.path_m = p.path_m;
@@ -121,6 +124,7 @@ std::vector<double> Engine::predict(const Candidate* candidate,
                             l.layer_thickness_m,
                             l.layer_static_Pa,
                             models[i].planar ? 1.0 : 0.0,
+                            models[i].centre_of_mass_from_tip_m.value_or(-1.0),
                             rows[i].velocity_mps,
                             rows[i].angle_deg,
                             mass};
@@ -249,12 +253,8 @@ std::vector<ResidualTrend> residual_trends(const DiagnosisData& data,
   return trends;
 }
 
-/// The size of a candidate without constants of its own (oblique_rotation): the vertical
-/// depth of the extended model over the straight model's at the shallowest angle of the
-/// data and their mean velocity, at the fitted R and B; its 95 % interval by the delta
-/// method over the covariance of (R, B) (central differences of the ratio).
-void derived_size(const ForwardSetup& setup, const DiagnosisData& data, const Candidate& candidate,
-                  CandidateResult& result) {
+void depth_ratio(const ForwardSetup& setup, const DiagnosisData& data, const Candidate& candidate,
+                 CandidateResult& result) {
   const auto& rows = data.observations.rows;
   Observation shot = rows.front();
   double mean_v = 0;
@@ -269,29 +269,37 @@ void derived_size(const ForwardSetup& setup, const DiagnosisData& data, const Ca
     straight.law.static_Pa = theta[0];
     straight.law.inertial_B = theta[1];
     extended = straight;
-    candidate.apply({}, shot, extended);
+    candidate.apply(std::vector<double>(theta.begin() + 2, theta.end()), shot, extended);
     const ImpactConditions impact{shot.velocity_mps, shot.angle_deg};
     return solve_shot(setup.imitator, extended, impact, setup.trajectory).depth_m /
            solve_shot(setup.imitator, straight, impact, setup.trajectory).depth_m;
   };
   const std::vector<double> theta = result.report.optimization.values;
-  result.size_name = fmt::format("depth_ratio_at_{}_deg", shot.angle_deg);
-  result.size = ratio(theta);
-  double variance = 0;
-  std::vector<double> gradient(2);
-  for (std::size_t j = 0; j < 2; ++j) {
-    const double h = 1e-4 * std::max(std::abs(theta[j]), j == 0 ? 1e5 : 1.0);
+  const std::vector<FittedConstant>& constants = result.report.constants;
+  DepthRatio& out = result.depth_ratio;
+  out.computed = true;
+  out.angle_deg = shot.angle_deg;
+  out.velocity_mps = shot.velocity_mps;
+  out.value = ratio(theta);
+  // Central differences inside the bounds: R and B at 1e-4 of their value (R at least
+  // 10 Pa), an extension constant at 1e-3 of its range (the planar solves' tolerance moves
+  // the depth by ~1e-5 m, well below the change such a step makes).
+  std::vector<double> gradient(theta.size());
+  for (std::size_t j = 0; j < theta.size(); ++j) {
+    const double h = j < 2 ? 1e-4 * std::max(std::abs(theta[j]), j == 0 ? 1e5 : 1.0)
+                           : 1e-3 * (constants[j].upper_bound - constants[j].lower_bound);
     std::vector<double> plus = theta, minus = theta;
-    plus[j] += h;
-    minus[j] = std::max(0.0, minus[j] - h);
+    plus[j] = std::min(theta[j] + h, constants[j].upper_bound);
+    minus[j] = std::max(theta[j] - h, j < 2 ? 0.0 : constants[j].lower_bound);
     gradient[j] = (ratio(plus) - ratio(minus)) / (plus[j] - minus[j]);
   }
-  for (std::size_t j = 0; j < 2; ++j)
-    for (std::size_t k = 0; k < 2; ++k)
+  double variance = 0;
+  for (std::size_t j = 0; j < theta.size(); ++j)
+    for (std::size_t k = 0; k < theta.size(); ++k)
       variance += gradient[j] * result.report.covariance[j][k] * gradient[k];
   const double half = 1.959964 * std::sqrt(std::max(0.0, variance));
-  result.size_low = result.size - half;
-  result.size_high = result.size + half;
+  out.low = out.value - half;
+  out.high = out.value + half;
 }
 
 }  // namespace soilpen::diagnosis_detail

@@ -81,11 +81,11 @@ std::vector<ResidualTrend> residual_trends(const DiagnosisData& data,
                                            const std::vector<double>& predicted,
                                            std::vector<std::string>* skipped = nullptr);
 
-/// The size of a candidate without constants of its own (oblique_rotation): the vertical
-/// depth of the extended model over the straight model's at the shallowest angle of the
-/// data and their mean velocity, at the fitted R and B; its 95 % interval by the delta
-/// method over the covariance of (R, B) (central differences of the ratio).
-void derived_size(const ForwardSetup& setup, const DiagnosisData& data, const Candidate& candidate,
-                  CandidateResult& result);
+/// The depth ratio of a candidate that swaps in the planar model (DepthRatio): the extended
+/// model's depth over the straight model's at the shallowest angle of the data and their
+/// mean velocity, at the fitted constants; its 95 % interval by the delta method over the
+/// fit's covariance of all its constants (central differences of the ratio).
+void depth_ratio(const ForwardSetup& setup, const DiagnosisData& data, const Candidate& candidate,
+                 CandidateResult& result);
 
 }  // namespace soilpen::diagnosis_detail

@@ -11,6 +11,7 @@
 
 #include "engine.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/penetration/planar.hpp"
 
 namespace soilpen {
 
@@ -28,11 +29,8 @@ DiagnosisData generate_with_effect(const ForwardSetup& setup, const ShotDesign& 
   std::unique_ptr<Candidate> candidate;
   if (effect.cause != "none") {
     candidate = make_candidate(effect.cause);
-    const std::size_t need = candidate->constants(DiagnosisData{}, setup.law).size();
-    if (effect.values.size() != need) {
-      throw std::invalid_argument(fmt::format("hidden effect '{}' needs {} value(s), got {}",
-                                              effect.cause, need, effect.values.size()));
-    }
+    const std::string error = candidate->effect_error(effect.values, setup);
+    if (!error.empty()) throw std::invalid_argument(error);
   }
   if (effect.cause == "moisture_cohesion" && !(moisture_max > 0)) {
     throw std::invalid_argument("hidden effect 'moisture_cohesion' needs moisture_max > 0");
@@ -122,19 +120,22 @@ bool CampaignDesign::valid() const {
   }
 }
 
-std::vector<double> default_power_sizes(const std::string& cause) {
+std::vector<double> default_power_sizes(const std::string& cause, const ForwardSetup& setup) {
   if (cause == "overburden") return {10, 30, 100, 300, 1000};
   if (cause == "rate") return {5e3, 1e4, 2e4, 5e4, 1e5};
   if (cause == "surface_layer") return {2e4, 5e4, 1e5, 2e5, 5e5};
   if (cause == "moisture_cohesion") return {1e5, 3e5, 1e6, 3e6};
   if (cause == "datum_offset") return {0.002, 0.005, 0.01, 0.02, 0.05};
-  if (cause == "oblique_rotation") return {1.0};  // no size of its own: the physics fixes it
+  // The body's own centre of mass only: the planar model as the imitator file describes it.
+  // The scan below takes detection to grow with the size; a position of G has no such
+  // known order, so it is not scanned.
+  if (cause == "oblique_rotation")
+    return {mass_properties(setup.imitator).centre_of_mass_from_tip_m};
   throw std::invalid_argument(fmt::format("no power sizes for cause '{}'", cause));
 }
 
 HiddenEffect effect_of_size(const std::string& cause, double size) {
   if (cause == "surface_layer") return {cause, {0.05, size}};
-  if (cause == "oblique_rotation") return {cause, {}};
   make_candidate(cause);  // the name is checked
   return {cause, {size}};
 }
@@ -143,8 +144,7 @@ std::string power_size_name(const std::string& cause) {
   if (cause == "surface_layer") return "layer_Pa (h_m = 0.05)";
   const std::unique_ptr<Candidate> candidate = make_candidate(cause);
   const std::vector<FreeConstant> constants = candidate->constants(DiagnosisData{}, {});
-  return constants.empty() ? "(none: the planar model itself)"
-                           : constants[candidate->size_index()].name;
+  return constants[candidate->size_index()].name;
 }
 
 std::vector<PowerResult> power_analysis(const ForwardSetup& setup, const CampaignDesign& design,
@@ -164,7 +164,7 @@ std::vector<PowerResult> power_analysis(const ForwardSetup& setup, const Campaig
     r.smallest_detected = std::numeric_limits<double>::quiet_NaN();
     const double moisture =
         cause == "moisture_cohesion" && design.moisture_max <= 0 ? 0.2 : design.moisture_max;
-    for (const double size : default_power_sizes(cause)) {
+    for (const double size : default_power_sizes(cause, setup)) {
       int named = 0, tried = 0;
       // Stop a size as soon as its verdict is settled: `needed` hits reached, or too many
       // misses to reach them.

@@ -1,13 +1,17 @@
 // `diagnose` on small generated data sets (the long hidden-effect suite is not here): a
 // clean set gives `none`, a large datum offset is named with its size inside the interval,
-// inapplicable candidates are reported with their reason, bad links are errors.
+// a moved centre of mass is recovered by the oblique rotation, inapplicable candidates are
+// reported with their reason, bad links and effects outside the body are errors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "reference_setup.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
@@ -42,10 +46,10 @@ TEST(Diagnose, CleanDataGivesNoneAndReportsInapplicableCandidates) {
 }
 
 TEST(Diagnose, ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) {
-  // docs/physics.md, diagnosis: a datum offset and an overburden term are confused on a design of two
-  // angles; with a 40 mm offset on 10-80 m/s x 45, 80 deg x 3 shots (2 % noise, seed 11)
-  // both beat the baseline (Delta BIC ~ 27) but not each other: the answer must be
-  // `ambiguous` naming both, with shots that would separate them - not a guess.
+  // docs/physics.md, diagnosis: a datum offset and an overburden term are confused on a design of
+  // two angles; with a 40 mm offset on 10-80 m/s x 45, 80 deg x 3 shots (2 % noise, seed 11) both
+  // beat the baseline (Delta BIC ~ 27) but not each other: the answer must be `ambiguous` naming
+  // both, with shots that would separate them - not a guess.
   const ForwardSetup setup = test::rigid_reference_setup();
   const DiagnosisData data =
       generate_with_effect(setup, ShotDesign{{10, 20, 35, 50, 65, 80}, {45, 80}, 3}, {0.02, 0, 11},
@@ -59,6 +63,71 @@ TEST(Diagnose, ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) {
   EXPECT_GT(d.baseline.bic - d.candidates[static_cast<std::size_t>(d.best)].bic, 6);
   ASSERT_FALSE(d.suggested.empty());
   EXPECT_GT(d.suggested.front().separation, 0);
+}
+
+TEST(Diagnose, ObliqueRotationRecoversAKnownCentreOfMass) {
+  // Planar data with the centre of mass moved to 150 mm from the tip (the trainer's uniform
+  // solid has it at 184.3 mm, where the fit starts), 10-80 m/s x 30, 60 deg, 0.5 % noise with
+  // sigma given: the fit must return G within 3 mm (about three of its standard errors
+  // here) and its 95 % interval cover it, and report the depth ratio at 30 deg beside it.
+  const ForwardSetup setup = test::rigid_reference_setup();
+  const double truth = 0.15;
+  const DiagnosisData data = generate_with_effect(setup, ShotDesign{{10, 30, 55, 80}, {30, 60}, 2},
+                                                  {0.005, 0, 5}, {"oblique_rotation", {truth}});
+  DiagnoseOptions options;
+  options.candidates = {"oblique_rotation"};
+  options.discrepancy_map = false;
+  const Diagnosis d = diagnose(setup, data, options);
+  ASSERT_EQ(d.candidates.size(), 1u);
+  const CandidateResult& c = d.candidates[0];
+  ASSERT_TRUE(c.fitted) << c.failure;
+  EXPECT_EQ(c.size_name, "centre_of_mass_from_tip_m");
+  EXPECT_NEAR(c.size, truth, 0.003);
+  EXPECT_LE(c.size_low, truth);
+  EXPECT_GE(c.size_high, truth);
+  EXPECT_GT(c.size_high - c.size_low, 0);
+  EXPECT_NEAR(c.report.constants[0].value, 2e5, 0.1 * 2e5);
+  EXPECT_NEAR(c.report.constants[1].value, 0.9, 0.1 * 0.9);
+  ASSERT_TRUE(c.depth_ratio.computed);
+  EXPECT_EQ(c.depth_ratio.angle_deg, 30);
+  EXPECT_LE(c.depth_ratio.low, c.depth_ratio.value);
+  EXPECT_GE(c.depth_ratio.high, c.depth_ratio.value);
+  EXPECT_EQ(d.cause, "oblique_rotation") << d.reason;
+}
+
+TEST(Diagnose, ObliqueRotationCentreOfMassMustLieInTheBody) {
+  // Bounds 0.2 - 0.8 of the trainer's 330 mm: 66 to 264 mm from the tip.
+  const ForwardSetup setup = test::rigid_reference_setup();
+  const std::unique_ptr<Candidate> oblique = make_candidate("oblique_rotation");
+  const std::vector<FreeConstant> c = oblique->constants(DiagnosisData{}, setup);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].lower, 0.066, 1e-12);
+  EXPECT_NEAR(c[0].upper, 0.264, 1e-12);
+  EXPECT_NEAR(c[0].initial, 0.1843, 1e-4);  // the uniform solid's (data/imitators/README.md)
+  const ShotDesign one{{30}, {45}, 1};
+  for (const double outside : {0.0, 0.05, 0.3, 0.33, -0.1}) {
+    try {
+      generate_with_effect(setup, one, {0.01, 0, 1}, {"oblique_rotation", {outside}});
+      ADD_FAILURE() << "a centre of mass at " << outside << " m was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("outside the body"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("0.264"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(generate_with_effect(setup, one, {0.01, 0, 1}, {"oblique_rotation", {0.1, 0.2}}),
+               std::invalid_argument);
+  // No value: the imitator's own centre of mass, the same data as giving it.
+  const DiagnosisData own =
+      generate_with_effect(setup, one, {0.01, 0, 1}, {"oblique_rotation", {}});
+  const DiagnosisData given =
+      generate_with_effect(setup, one, {0.01, 0, 1}, {"oblique_rotation", {c[0].initial}});
+  EXPECT_EQ(own.observations.rows[0].depth_m, given.observations.rows[0].depth_m);
+  const DiagnosisData forward =
+      generate_with_effect(setup, one, {0.01, 0, 1}, {"oblique_rotation", {0.1}});
+  EXPECT_NE(forward.observations.rows[0].depth_m, own.observations.rows[0].depth_m);
+  // The power runs take the imitator's own centre of mass as their one size.
+  EXPECT_EQ(default_power_sizes("oblique_rotation", setup), std::vector<double>{c[0].initial});
+  EXPECT_EQ(power_size_name("oblique_rotation"), "centre_of_mass_from_tip_m");
 }
 
 TEST(Diagnose, ObliqueRotationNeedsTwoAnglesAndHistoriesMustMatchAShot) {

@@ -227,31 +227,33 @@ TEST(HiddenEffect, DatumOffsetOnTheWideDesign) {
   expect_found(from_truth("datum_offset", 0.02, datum(0.02), wide_design(), kTestSeeds));
 }
 
-// The planar model's depth ratio planar / straight at 30 deg and 43.75 m/s (the reported size
-// of oblique_rotation) at the true R and B.
-double oblique_ratio(const ForwardSetup& setup) {
-  const ImpactConditions shallow{43.75, 30};
-  PlanarOptions planar;
-  planar.t_max_s = setup.trajectory.t_max_s;
-  return PlanarModel(setup.imitator, setup.law).solve(shallow, planar).depth_m /
-         PenetrationModel(setup.imitator, setup.law).solve(shallow, setup.trajectory).depth_m;
+// The oblique rotation's hidden size: the centre of mass 150 mm from the tip (0.45 of the
+// length), ahead of the uniform solid's 184.3 mm the fit starts from - a real bomb's heavier
+// nose places it further forward (data/imitators/README.md). The runs end at the 20 ms of
+// the study's FE runs: given a second, the planar body at 10 m/s and 30 deg pitches nose-up,
+// broaches and leaves the soil (a negative final depth, refused by the generator).
+constexpr double kObliqueCentreOfMass = 0.15;
+
+ForwardSetup oblique_setup() {
+  ForwardSetup setup = hidden_setup();
+  setup.trajectory.t_max_s = 0.02;
+  return setup;
+}
+
+Tally oblique_tally(int first) {
+  return tally(
+      "oblique_rotation", kObliqueCentreOfMass, first,
+      [&](const ForwardSetup& setup, std::uint64_t seed) {
+        return generate_with_effect(setup, shot_design(wide_design()), {kNoise, 0, seed},
+                                    {"oblique_rotation", {kObliqueCentreOfMass}});
+      },
+      oblique_setup());
 }
 
 TEST(HiddenEffect, ObliqueRotationOnTheWideDesign) {
   // Data from the planar (pitching) model through generate_with_effect: the truth has no
-  // pitching model. The runs end at the 20 ms of the study's FE runs, as this test's sizes
-  // were chosen with: given a second, the planar body at 10 m/s and 30 deg pitches nose-up,
-  // broaches and leaves the soil (a negative final depth, refused by the generator).
-  ForwardSetup base = hidden_setup();
-  base.trajectory.t_max_s = 0.02;
-  const double ratio = oblique_ratio(base);
-  expect_found(tally(
-      "oblique_rotation", ratio, kTestSeeds,
-      [&](const ForwardSetup& setup, std::uint64_t seed) {
-        return generate_with_effect(setup, shot_design(wide_design()), {kNoise, 0, seed},
-                                    {"oblique_rotation", {}});
-      },
-      base));
+  // pitching model. The size is the centre of mass, fitted with R and B.
+  expect_found(oblique_tally(kTestSeeds));
 }
 
 TEST(HiddenEffect, CleanDataGivesNone) {
@@ -298,11 +300,7 @@ TEST(HiddenEffectPower, DISABLED_DatumOffset) {
   from_truth("datum_offset", 0.02, datum(0.02), wide_design(), kPowerSeeds);
 }
 TEST(HiddenEffectPower, DISABLED_ObliqueRotation) {
-  const double ratio = oblique_ratio(hidden_setup());
-  tally("oblique_rotation", ratio, kPowerSeeds, [&](const ForwardSetup& setup, std::uint64_t seed) {
-    return generate_with_effect(setup, shot_design(wide_design()), {kNoise, 0, seed},
-                                {"oblique_rotation", {}});
-  });
+  oblique_tally(kPowerSeeds);
 }
 TEST(HiddenEffectPower, DISABLED_Clean) {
   from_truth("none", 0, {}, field_batch(), kPowerSeeds, 0.2);

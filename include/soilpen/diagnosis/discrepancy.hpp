@@ -43,11 +43,16 @@ struct DiagnosisData {
 DiagnosisData link_histories(ObservationSet observations, std::vector<ShotHistory> histories);
 
 /// The forward model of one shot after an extension: the law (R, B set by the fit, then
-/// modified), a datum offset added to the depth, and which trajectory model solves it.
+/// modified), a datum offset added to the depth, which trajectory model solves it and, for
+/// the planar model, where the body's centre of mass sits.
 struct ShotModel {
   ResistanceLaw law;
   double depth_offset_m = 0;
   bool planar = false;  ///< the planar (3-DOF) model instead of the straight path
+  /// Planar model only: the centre of mass from the tip (m) in place of the imitator's own
+  /// (empty: the imitator's). The pitch inertia follows planar.hpp's mass_properties: kept
+  /// when the imitator file gives it, else derived about the moved centre of mass.
+  std::optional<double> centre_of_mass_from_tip_m;
 };
 
 /// A candidate cause: a physical extension of the baseline with its own free constants.
@@ -58,9 +63,11 @@ class Candidate {
   virtual std::string name() const = 0;
   /// One line: the physics and the residual signature.
   virtual std::string physics() const = 0;
-  /// The extension's own constants (beyond R and B), started at "no effect".
+  /// The extension's own constants (beyond R and B), started at "no effect" (or, for a
+  /// property of the body, at the imitator's own value). `setup` gives the base law and the
+  /// body.
   virtual std::vector<FreeConstant> constants(const DiagnosisData& data,
-                                              const ResistanceLaw& base) const = 0;
+                                              const ForwardSetup& setup) const = 0;
   /// Empty when the candidate can be fitted to these data, else the reason it cannot.
   virtual std::string not_applicable(const DiagnosisData& data) const;
   /// The extension applied to one shot, at the extension's constants `extra`.
@@ -69,9 +76,14 @@ class Candidate {
   /// Starting values of the extension's constants to try (several when the misfit is
   /// multimodal in them); the default is the single start of constants().
   virtual std::vector<std::vector<double>> starts(const DiagnosisData& data,
-                                                  const ResistanceLaw& base) const;
+                                                  const ForwardSetup& setup) const;
   /// Index of the extension constant reported as the effect's size.
   virtual std::size_t size_index() const { return 0; }
+  /// Empty when `values` can be hidden in generated data (generate_with_effect), else the
+  /// reason. The default asks for one value per constant; a candidate with bounds set by
+  /// the body checks them too.
+  virtual std::string effect_error(const std::vector<double>& values,
+                                   const ForwardSetup& setup) const;
 };
 
 /// The candidate causes by name: overburden, rate, surface_layer, moisture_cohesion,
@@ -86,6 +98,19 @@ struct ResidualTrend {
   double p_value = 1;  ///< two-sided, t test of slope = 0
   double p_holm = 1;   ///< Holm-corrected over the trends tested together
   int n = 0;
+};
+
+/// What a candidate that swaps in the planar model does to the depth: the vertical depth of
+/// the extended model over the straight model's at the shallowest angle of the data and
+/// their mean velocity, at the fitted constants; its 95 % interval by the delta method over
+/// the fit's covariance.
+struct DepthRatio {
+  bool computed = false;
+  double angle_deg = 0;
+  double velocity_mps = 0;
+  double value = 0;
+  double low = 0;
+  double high = 0;
 };
 
 struct CandidateResult {
@@ -103,7 +128,8 @@ struct CandidateResult {
   double size = 0;
   double size_low = 0;
   double size_high = 0;
-  LackOfFit lack_of_fit;  ///< of the depths: F against pure error, or chi2 against sigma
+  DepthRatio depth_ratio;  ///< candidates that swap in the planar model
+  LackOfFit lack_of_fit;   ///< of the depths: F against pure error, or chi2 against sigma
   /// Trends of the standardised depth residuals (observed - predicted) / sigma against
   /// velocity, angle, predicted depth and every covariate that varies, Holm-corrected.
   std::vector<ResidualTrend> trends;
@@ -234,7 +260,8 @@ Confirmation confirm_choice(const ForwardSetup& setup, const DiagnosisData& data
 /// Empty when it states none; InputError naming the line for a malformed or second value.
 std::optional<double> stated_stop_velocity(const std::filesystem::path& path);
 
-/// A hidden effect for generated data: a cause and its extension constants.
+/// A hidden effect for generated data: a cause and its extension constants (for
+/// oblique_rotation the centre of mass from the tip in m, or none: the imitator's own).
 struct HiddenEffect {
   std::string cause = "none";
   std::vector<double> values;
@@ -300,8 +327,9 @@ std::vector<PowerResult> power_analysis(const ForwardSetup& setup, const Campaig
 std::string power_size_name(const std::string& cause);
 
 /// The default sizes tried per cause and the extension values for a size (e.g. the
-/// surface layer's thickness is held at 0.05 m while its strength varies).
-std::vector<double> default_power_sizes(const std::string& cause);
+/// surface layer's thickness is held at 0.05 m while its strength varies). The oblique
+/// rotation's one size is the centre of mass of `setup`'s imitator (planar.hpp).
+std::vector<double> default_power_sizes(const std::string& cause, const ForwardSetup& setup);
 HiddenEffect effect_of_size(const std::string& cause, double size);
 
 /// Reads a planned campaign for the power analysis (data/designs/README.md): velocities_mps,
