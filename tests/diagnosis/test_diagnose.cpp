@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -67,13 +68,15 @@ TEST(Diagnose, ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) {
 
 TEST(Diagnose, ObliqueRotationRecoversAKnownCentreOfMass) {
   // Planar data with the centre of mass moved to 150 mm from the tip (the trainer's uniform
-  // solid has it at 184.3 mm, where the fit starts), 10-80 m/s x 30, 60 deg, 0.5 % noise with
-  // sigma given: the fit must return G within 3 mm (about three of its standard errors
-  // here) and its 95 % interval cover it, and report the depth ratio at 30 deg beside it.
+  // solid has it at 184.3 mm, where the fit starts), 20, 50, 80 m/s x 30, 60 deg x 2 shots,
+  // 0.2 % noise with sigma given (seed 5). Measured: G = 150.6 mm, standard error 0.84 mm,
+  // interval 148.7 - 152.5 mm; R and B within 0.6 % of the truth. The fit must return G
+  // within 3 mm (~3.5 standard errors) and its 95 % interval cover it, R and B within 3 %,
+  // and the depth ratio at 30 deg beside it; the planar effect is named (Delta BIC ~ 1e4).
   const ForwardSetup setup = test::rigid_reference_setup();
   const double truth = 0.15;
-  const DiagnosisData data = generate_with_effect(setup, ShotDesign{{10, 30, 55, 80}, {30, 60}, 2},
-                                                  {0.005, 0, 5}, {"oblique_rotation", {truth}});
+  const DiagnosisData data = generate_with_effect(setup, ShotDesign{{20, 50, 80}, {30, 60}, 2},
+                                                  {0.002, 0, 5}, {"oblique_rotation", {truth}});
   DiagnoseOptions options;
   options.candidates = {"oblique_rotation"};
   options.discrepancy_map = false;
@@ -81,13 +84,16 @@ TEST(Diagnose, ObliqueRotationRecoversAKnownCentreOfMass) {
   ASSERT_EQ(d.candidates.size(), 1u);
   const CandidateResult& c = d.candidates[0];
   ASSERT_TRUE(c.fitted) << c.failure;
+  std::printf("[ measured ] G = %.5f m, se %.5f m, interval [%.5f, %.5f]; R = %.6g Pa, B = %.5g\n",
+              c.size, c.report.constants[2].standard_error, c.size_low, c.size_high,
+              c.report.constants[0].value, c.report.constants[1].value);
   EXPECT_EQ(c.size_name, "centre_of_mass_from_tip_m");
   EXPECT_NEAR(c.size, truth, 0.003);
   EXPECT_LE(c.size_low, truth);
   EXPECT_GE(c.size_high, truth);
   EXPECT_GT(c.size_high - c.size_low, 0);
-  EXPECT_NEAR(c.report.constants[0].value, 2e5, 0.1 * 2e5);
-  EXPECT_NEAR(c.report.constants[1].value, 0.9, 0.1 * 0.9);
+  EXPECT_NEAR(c.report.constants[0].value, 2e5, 0.03 * 2e5);
+  EXPECT_NEAR(c.report.constants[1].value, 0.9, 0.03 * 0.9);
   ASSERT_TRUE(c.depth_ratio.computed);
   EXPECT_EQ(c.depth_ratio.angle_deg, 30);
   EXPECT_LE(c.depth_ratio.low, c.depth_ratio.value);
