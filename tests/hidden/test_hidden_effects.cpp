@@ -252,7 +252,10 @@ Tally oblique_tally(int first) {
 
 TEST(HiddenEffect, ObliqueRotationOnTheWideDesign) {
   // Data from the planar (pitching) model through generate_with_effect: the truth has no
-  // pitching model. The size is the centre of mass, fitted with R and B.
+  // pitching model. The size is the centre of mass, fitted with R and B. Measured: power
+  // seeds named 10/10, inside 10/10; test seeds named 10/10 (margin 1), inside 9/10
+  // (margin 1); G within 2.3 mm of the truth on every seed, Delta BIC over the baseline
+  // 8258 - 9251.
   expect_found(oblique_tally(kTestSeeds));
 }
 
