@@ -146,6 +146,18 @@ std::string soil_file_or_default(const std::string& file) {
   return file.empty() ? default_soil_file() : file;
 }
 
+std::string recorded_input(const std::string& file) {
+  std::error_code error;
+  const std::filesystem::path data = std::filesystem::weakly_canonical(default_data_dir(), error);
+  const std::filesystem::path path = std::filesystem::weakly_canonical(file, error);
+  if (!error && !data.empty()) {
+    const std::filesystem::path inside = path.lexically_relative(data);
+    if (!inside.empty() && *inside.begin() != "..")
+      return (std::filesystem::path("data") / inside).string();
+  }
+  return file;
+}
+
 std::string imitator_file_or_default(const std::string& file) {
   return file.empty() ? default_imitator_file() : file;
 }

@@ -108,6 +108,10 @@ std::string default_imitator_file();
 std::string soil_file_or_default(const std::string& file);
 /// `file`, or the default imitator when `file` is empty (no --imitator given).
 std::string imitator_file_or_default(const std::string& file);
+/// An input file as a generated file's header records it: as the user named it, or, for a
+/// file inside the data folder, "data/<path inside it>", so that a header never carries the
+/// path of the machine it was made on.
+std::string recorded_input(const std::string& file);
 
 /// A number for a record: null when not finite (an undefined standard error or CoV, an
 /// infinite bound).

@@ -152,7 +152,7 @@ void run_generate(const GenerateArgs& args, std::ostream& out) {
   std::vector<std::string> header{
       provenance, effect_line,
       fmt::format("soilpen {}; soil {} ({}), imitator {} ({}), cap {}", SOILPEN_VERSION, soil.name,
-                  soil_file, imitator.name, imitator_file,
+                  recorded_input(soil_file), imitator.name, recorded_input(imitator_file),
                   args.use_cap && imitator.cap ? "on" : "off"),
       fmt::format("true law: static_Pa = {}, inertial_B = {}, linear_Pa_s_per_m = {}, "
                   "density_kg_m3 = {}",
