@@ -2,7 +2,11 @@
 // retire under callgrind: a figure of the code alone, independent of the host's clock, its
 // load and its drift (the wall-clock medians of tools/bench move 10-15 % over minutes on
 // the benchmark VM).
-//   soilpen_solve_loop rigid|cap VELOCITY_MPS SOLVES
+//   soilpen_solve_loop MODE VELOCITY_MPS SOLVES
+// MODE: rigid (the rigid nose, full output: force samples and the CFC filter), rigid-depth
+// (the rigid nose without force samples, as fits and the diagnosis solve), cap (with the
+// cap, full output), cap-settled (with the cap, stopped once it has settled, as a
+// reliability sample).
 // Builds the default model (dry loose sand, derived law; the trainer imitator) once, solves
 // once as a warm-up (it sets up the thread_local integrator, as BM_Solve1D's first
 // iteration does; callgrind counts it too), then SOLVES times
@@ -21,8 +25,11 @@
 #include "soilpen/soil/soil_law.hpp"
 
 int main(int argc, char** argv) {
-  if (argc != 4 || (std::string(argv[1]) != "rigid" && std::string(argv[1]) != "cap")) {
-    std::fprintf(stderr, "usage: soilpen_solve_loop rigid|cap VELOCITY_MPS SOLVES\n");
+  const std::string mode = argc == 4 ? argv[1] : "";
+  if (mode != "rigid" && mode != "rigid-depth" && mode != "cap" && mode != "cap-settled") {
+    std::fprintf(stderr,
+                 "usage: soilpen_solve_loop rigid|rigid-depth|cap|cap-settled VELOCITY_MPS "
+                 "SOLVES\n");
     return 2;
   }
   const double velocity = std::strtod(argv[2], nullptr);
@@ -37,7 +44,9 @@ int main(int argc, char** argv) {
     const soilpen::Imitator imitator = soilpen::read_imitator(data / "imitators" / "trainer.toml");
     const soilpen::PenetrationModel model(imitator, soilpen::derive_soil_law(soil).law);
     soilpen::TrajectoryOptions options;
-    options.use_cap = std::string(argv[1]) == "cap";
+    options.use_cap = mode == "cap" || mode == "cap-settled";
+    options.sample_forces = mode != "rigid-depth";
+    options.stop_when_cap_settled = mode == "cap-settled";
     const soilpen::ImpactConditions impact{velocity, 80};
     soilpen::TrajectoryResult result = model.solve(impact, options);  // warm-up
     for (long i = 0; i < solves; ++i) result = model.solve(impact, options);

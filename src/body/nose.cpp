@@ -430,6 +430,23 @@ void NoseGeometry::moments_at(double z, double g[3]) const {
            h11 * h * hi.density_left[k];
 }
 
+void NoseGeometry::moment_piece(std::size_t i, double& s0, double& s1, double c[3][4]) const {
+  const MomentNode& lo = (*moment_nodes_)[i];
+  const MomentNode& hi = (*moment_nodes_)[i + 1];
+  s0 = lo.s;
+  s1 = hi.s;
+  const double h = hi.s - lo.s;
+  // The Hermite basis of moments_at expanded in powers of t.
+  for (int k = 0; k < 3; ++k) {
+    const double g0 = lo.g[k], g1 = hi.g[k], d0 = h * lo.density_right[k],
+                 d1 = h * hi.density_left[k];
+    c[k][0] = g0;
+    c[k][1] = d0;
+    c[k][2] = 3 * (g1 - g0) - 2 * d0 - d1;
+    c[k][3] = 2 * (g0 - g1) + d0 + d1;
+  }
+}
+
 double NoseGeometry::axial_force_between(const ResistanceLaw& law, double s_from, double s_to,
                                          double speed_mps) const {
   if (!(speed_mps > 0) || !(s_to > s_from)) return 0;

@@ -153,6 +153,7 @@ std::vector<double> Engine::predict(const Candidate* candidate,
     if (!std::isnan(o.mass_kg)) imitator.mass_kg = o.mass_kg;
     TrajectoryOptions options = setup_.trajectory;
     options.record_history = record[k];
+    options.sample_forces = record[k];  // otherwise only the depth is read
     if (!models[i].law.valid()) {
       throw NumericalError(fmt::format("the extended law is not valid at shot line {}", o.line));
     }

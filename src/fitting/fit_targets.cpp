@@ -133,11 +133,13 @@ LeastSquaresProblem penetration_problem(const ForwardSetup& setup,
         slot = std::make_unique<PenetrationModel>(imitator, at.law);
       }
     }
+    // The depths only: no force samples or CFC filter.
+    TrajectoryOptions options = shared_setup->trajectory;
+    options.record_history = false;
+    options.sample_forces = false;
     std::vector<double> shot_depth(shots.size());
     detail::parallel_for(shots.size(), shared_setup->threads, [&](std::size_t k) {
-      shot_depth[k] = models.at(shots[k][2])
-                          ->solve({shots[k][0], shots[k][1]}, shared_setup->trajectory)
-                          .depth_m;
+      shot_depth[k] = models.at(shots[k][2])->solve({shots[k][0], shots[k][1]}, options).depth_m;
     });
     std::vector<double> depth(rows->size());
     for (std::size_t i = 0; i < rows->size(); ++i) depth[i] = shot_depth[solve_of[i]];

@@ -12,7 +12,7 @@
 namespace soilpen::trajectory_detail {
 
 void TrajectorySolve::reserve_samples() {
-  if (cap_ && options_.stop_when_cap_settled) return;
+  if (!sampling_) return;
   // The grid up to t_max and the stop sample (growing by push_back costs ~8 reallocations
   // of each history at the default 20 ms and 10 kHz).
   // Up to 65538 samples in advance (6.5 s at 10 kHz); a longer run grows the vectors.
@@ -25,7 +25,7 @@ void TrajectorySolve::reserve_samples() {
 }
 
 void TrajectorySolve::record(double t, const double* y) {
-  if (!stop_when_settled_)
+  if (sampling_)
     detail::check_sample_bound(t_samples_.size(), options_.max_samples, options_.t_max_s,
                                options_.sample_rate_hz);
   t_samples_.push_back(t);
@@ -53,7 +53,7 @@ void TrajectorySolve::note_face_peak(double t, double path, double face) {
 // Samples inside (t_, t_end] from the integrator's interpolant.
 void TrajectorySolve::sample_interpolant(const detail::OdeSolver& solver, double t_end) {
   double ys[5];
-  for (double ts = dt_ * static_cast<double>(t_samples_.size()); !stop_when_settled_ && ts <= t_end;
+  for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
        ts += dt_) {
     solver.interpolate(ts, ys);
     record(ts, ys);
@@ -64,7 +64,7 @@ void TrajectorySolve::sample_interpolant(const detail::OdeSolver& solver, double
 // The last sample: the stop itself, unless it falls on the sampling grid.
 void TrajectorySolve::record_stop_sample() {
   if (reason_ == StopReason::at_rest) y_end_[kSpeed] = 0;  // the root, not its round-off
-  if (stop_when_settled_ || !(t_ > t_samples_.back() + 1e-6 * dt_)) return;
+  if (!sampling_ || !(t_ > t_samples_.back() + 1e-6 * dt_)) return;
   record(t_, y_end_);
   // At rest the soil still holds the body with its static strength: the force's limit
   // as v -> 0+, not the zero of v = 0 exactly.
@@ -121,14 +121,14 @@ void TrajectorySolve::filter_and_history() {
     return cfc_filter(std::span<const double>(samples.data(), uniform_count), dt_, options_.filter);
   };
   const std::vector<double> filtered =
-      stop_when_settled_ ? std::vector<double>{} : filter_uniform(force_samples_);
+      !sampling_ ? std::vector<double>{} : filter_uniform(force_samples_);
   for (double f : force_samples_) peak_ = std::max(peak_, f);
   result.peak_force_N = peak_;
   result.peak_force_filtered_N =
       filtered.empty() ? 0.0 : *std::max_element(filtered.begin(), filtered.end());
   std::vector<double> face_filtered;
   if (cap_) {
-    if (!stop_when_settled_) face_filtered = filter_uniform(face_samples_);
+    if (sampling_) face_filtered = filter_uniform(face_samples_);
     result.cap = cap_result_;
   }
   if (!options_.record_history) return;

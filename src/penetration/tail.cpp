@@ -110,7 +110,8 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
   };
   // Samples on the grid in (t0, t1]: the first from t0, then the flow map over dt.
   double ts = dt_ * static_cast<double>(t_samples_.size());
-  if (ts <= t1) {
+  // A settled cap solve records these samples too: they feed the face's peak force.
+  if ((sampling_ || stop_when_settled_) && ts <= t1) {
     double tau = ts - t0;
     double T = tail.flow_parameter(tau);
     double v = tail.speed_after(v0, T), z = z0 + tail.path_gain(v0, T, tau);

@@ -43,6 +43,11 @@ void TrajectoryOptions::validate() const {
   detail::require_option(!(stop_when_cap_settled && record_history), type, "stop_when_cap_settled",
                          stop_when_cap_settled,
                          "false when record_history is set (a settled stop keeps no history)");
+  detail::require_option(sample_forces || !record_history, type, "sample_forces", sample_forces,
+                         "true when record_history is set (the history is the samples)");
+  detail::require_option(
+      integrator == TrajectoryIntegrator::series || integrator == TrajectoryIntegrator::cvode, type,
+      "integrator", static_cast<int>(integrator), "series (0) or cvode (1)");
 }
 
 bool TrajectoryOptions::valid() const {
@@ -137,6 +142,7 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
   }
   extend_past_rest_ = v_stop_ == 0 && !cap_;  // trajectory_rhs.cpp, TrajectorySolve::rhs
   stop_when_settled_ = cap_ && options.stop_when_cap_settled;
+  sampling_ = !stop_when_settled_ && options.sample_forces;
 
   ode_.rel_tol = options.rel_tol;
   // Absolute floors: 1 nm, 1 nm/s, 1e-9 of the impact energy (the start from z = 0, W = 0

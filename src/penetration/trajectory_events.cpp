@@ -50,7 +50,21 @@ void TrajectorySolve::integrate() {
   long steps = 0;
   // A flat nose without a cap is fully embedded at once: the whole run in closed form.
   bool done = try_closed_form_tail(0.0, y_end_, false, false), tail_done = done;
-  if (!done) {
+  // The rigid entry by series (trajectory_series.cpp), then the tail or CVODE from full
+  // embedment on.
+  bool from_embedment = false;
+  if (!done && series_applies()) {
+    const EntryEnd end = series_entry(steps);
+    if (end == EntryEnd::stopped) {
+      done = tail_done = true;
+    } else if (end == EntryEnd::embedded) {
+      done = tail_done = try_closed_form_tail(t_, y_end_, true, false);
+      from_embedment = !done;
+    }
+  }
+  if (from_embedment) {
+    solver.reset(t_, y_end_, rhs_function(), roots_function(), ode_);
+  } else if (!done) {
     // With the cap the face meets the soil at full speed: the crush starts at once from
     // zero, and the integrator's own first-step estimate, ruled by the absolute floor of the
     // crush (1e-12 m) against its rate (~10 m/s), is ~1e-14 s, from which the step grows

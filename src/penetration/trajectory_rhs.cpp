@@ -41,7 +41,10 @@ CapForces TrajectorySolve::cap_forces(const double* y) const {
   CapForces f;
   const double z = y[kPath], v = y[kSpeed], crush = y[kCrush];
   if (z < 0) return f;
-  f.crush_rate = crush_rate(*cap_, law_, zone_mode_, v, crush_guess_);
+  CrushRateCache& cache = crush_cache_;
+  if (!(cache.zone == zone_mode_ && cache.v == v && cache.guess == crush_guess_))
+    cache = {zone_mode_, v, crush_guess_, crush_rate(*cap_, law_, zone_mode_, v, crush_guess_)};
+  f.crush_rate = cache.rate;
   f.face = cap_->face_area * law_.normal_stress(v - f.crush_rate);
   const double body_wet = z - (cap_->stroke - crush);  // embedment behind the face station
   if (body_wet >= 0) {

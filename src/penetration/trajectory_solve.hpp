@@ -1,7 +1,8 @@
 // Private to the 1-D trajectory: one solve of PenetrationModel::solve (trajectory.hpp) as an
 // object, its parts in trajectory_rhs.cpp (right-hand side and events of the ODE),
-// trajectory_events.cpp (the integration loop and its events), tail.cpp (the closed-form
-// tail) and sampling.cpp (the fixed-rate samples, the CFC filter and the result).
+// trajectory_events.cpp (the integration loop and its events), trajectory_series.cpp (the
+// rigid entry by Taylor series), tail.cpp (the closed-form tail) and sampling.cpp (the fixed-rate
+// samples, the CFC filter and the result).
 #pragma once
 
 #include <optional>
@@ -63,6 +64,11 @@ class TrajectorySolve {
   void integrate();
   bool on_event(const detail::OdeStep& step, const double* y, detail::OdeSolver& solver);
   void note_step_end(const double* y);
+  // trajectory_series.cpp: the rigid entry by Taylor series in the path.
+  enum class EntryEnd { embedded, stopped, unsupported };
+  bool series_applies() const;
+  EntryEnd series_entry(long& steps);
+  void note_series_peak(const double* force, int terms, double s_end);
   // tail.cpp
   bool try_closed_form_tail(double t0, double* y, bool embedded_now, bool uncrushing_now);
   // sampling.cpp: the samples, the filter and the result.
@@ -84,12 +90,21 @@ class TrajectorySolve {
   std::optional<DepthStaticForce> depth_terms_;
   bool extend_past_rest_;
   bool stop_when_settled_;
+  bool sampling_;  // fixed-rate force samples (the CFC filter, the history)
 
   // Cap mode: the zone being crushed (3: bottomed out), changed only at the zone-end roots,
   // so that the right-hand side is smooth between them (trajectory_rhs.cpp).
   int zone_mode_ = 0;
   // Newton's first guess for the crush rate: the rate at the last step end.
   double crush_guess_ = 0;
+  // The last crush rate solved, by its arguments (zone, speed, first guess): the same state
+  // is evaluated more than once (the integrator's last stage and the step end's forces, the
+  // settling check), and the root is a function of these alone, so reusing it is exact.
+  struct CrushRateCache {
+    int zone = -1;
+    double v = 0, guess = 0, rate = 0;
+  };
+  mutable CrushRateCache crush_cache_;
 
   TrajectoryResult result_;
   detail::OdeOptions ode_;

@@ -597,6 +597,7 @@ TEST(TrajectoryConvergence, DefaultToleranceAgainstTightReference) {
       TrajectoryOptions tight;
       tight.use_cap = cap;
       tight.rel_tol = 1e-12;
+      tight.integrator = soilpen::TrajectoryIntegrator::cvode;  // the reference throughout
       const TrajectoryResult reference = model.solve(impact(v, 80), tight);
       for (const double tol : {1e-6, 1e-7, 1e-8, 1e-9, 1e-10}) {
         TrajectoryOptions o;
@@ -673,6 +674,7 @@ TEST(TrajectoryStop, AtRestWithLargeLinearTermIsARoot) {
     EXPECT_GE(model.force(r.path_m, std::numeric_limits<double>::min()), kMass * g) << "B = " << b;
     TrajectoryOptions tight = options;
     tight.rel_tol = 1e-12;
+    tight.integrator = soilpen::TrajectoryIntegrator::cvode;
     const TrajectoryResult reference = model.solve(impact(V0), tight);
     EXPECT_LT(rel_err(r.depth_m, reference.depth_m), 1e-6) << "B = " << b;
   }

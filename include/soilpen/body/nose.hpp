@@ -19,6 +19,7 @@
 // the hemisphere; cone and table segments are Gauss-Legendre panels in s.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -92,6 +93,16 @@ class NoseGeometry {
   /// The cumulative load moments G_0, G_1, G_2 at embedment z (the tip disc not included),
   /// as used by axial_force_fast: constant (the whole nose) for z >= nose length.
   void load_moments(double embedment_m, double g[3]) const { moments_at(embedment_m, g); }
+  /// Pieces of the load-moment table: between consecutive knots G_k is the cubic that
+  /// load_moments interpolates (the same Hermite data), for a solver that integrates over
+  /// the nose piece by piece. 0 for a flat nose.
+  std::size_t moment_pieces() const {
+    return moment_nodes_->empty() ? 0 : moment_nodes_->size() - 1;
+  }
+  /// Piece i (< moment_pieces()): its knots s0 < s1 and the coefficients with
+  ///   G_k(s) = c[k][0] + c[k][1] t + c[k][2] t^2 + c[k][3] t^3,   t = (s - s0)/(s1 - s0),
+  /// the cubic Hermite of load_moments in monomial form (equal to round-off).
+  void moment_piece(std::size_t i, double& s0, double& s1, double c[3][4]) const;
   /// Area weight pi r0^2 of a flat tip disc (0 for a pointed nose).
   double tip_disc_area_m2() const { return tip_disc_weight_; }
   /// First station at which the profile radius reaches r (0 if the tip is at least r).

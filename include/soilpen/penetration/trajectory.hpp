@@ -2,18 +2,18 @@
 // straight path into the soil, decelerated by the nose force and driven by gravity,
 //     m dv/dt = -F(z, v) + m g sin(theta),   dz/dt = v,   dW/dt = F v,
 // z the path length of the tip below the surface, W the work done on the soil. Vertical
-// depth = z sin(theta). Integrated with SUNDIALS: CVODE's Adams method for the rigid nose,
-// ARKODE's Dormand-Prince 5(4) with the cap (its many events favour a one-step method, see
-// below); root-finding stops it at the stop velocity (2.5 m/s by default, as in the study's
-// FE runs), and restarts the integrator at the force kink where the nose becomes fully
-// embedded (and at the cap's events). t_max bounds the physical time.
+// depth = z sin(theta). The rigid entry (to full embedment) needs no general integrator: in z
+// with u = v^2, du/dz = -(2/m)(a + c sqrt(u) + b u) + 2 g sin(theta), a, b, c the nose's load
+// moments times R, C, B rho, cubic on each piece of the moment table: one Taylor-series step
+// per piece, the time t = int dz/v (TrajectoryIntegrator::series, trajectory_series.cpp).
+// CVODE's Adams method where that does not apply and as the tests' reference
+// (TrajectoryIntegrator::cvode); ARKODE's Dormand-Prince 5(4) with the cap: its events (zone
+// ends, crush start and stop, body contact, stud, full embedment) each restart the
+// integrator, and a one-step method restarts at full order where a multistep one restarts at
+// order 1. Root-finding stops a run at the stop velocity (2.5 m/s by default, as in the
+// study's FE runs) and restarts at full embedment's force kink; t_max bounds the time.
 // From full embedment on (the cap no longer crushing) the force is c0 + c1 v + c2 v^2 and
-// the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail), so
-// the integrator takes only the entry (and the crush).
-// Why two integrators: the cap's many events (zone ends, crush start and stop, body
-// contact, stud, full embedment) each restart the integrator; Dormand-Prince restarts at full
-// order with the last step size, where CVODE's multistep method would restart at order 1.
-// The rigid nose has a single kink and a smooth entry, where CVODE's high order pays. The
+// the rest of the run is the exact closed form (TrajectoryOptions::closed_form_tail). The
 // cost per solve is measured by tools/instructions (bench/results/).
 #pragma once
 
@@ -33,6 +33,16 @@ struct ImpactConditions {
   double velocity_mps = 45;
   double angle_deg = 80;  ///< impact angle to the horizontal, in (0, 90]
   bool valid() const;
+};
+
+/// How the rigid nose's straight path is integrated (the cap always uses ARKODE).
+enum class TrajectoryIntegrator {
+  /// Its entry (until full embedment) by Taylor series in the path with u = v^2 over the
+  /// pieces of the nose's load-moment table (src/penetration/trajectory_series.cpp), then
+  /// the closed-form tail; CVODE where neither applies (depth-dependent strength, a stop at
+  /// rest inside the entry, no inertial term or no deceleration after the entry).
+  series,
+  cvode,  ///< CVODE's Adams method throughout (the reference of the tests)
 };
 
 struct TrajectoryOptions {
@@ -62,7 +72,12 @@ struct TrajectoryOptions {
   /// no history.
   long max_samples = 2000000;
   bool record_history = false;  ///< keep the sampled history in the result
-  bool use_cap = true;          ///< false: the rigid nose alone, even if a cap is given
+  /// false: no fixed-rate force samples and no CFC filter (peak_force_filtered_N is 0 and
+  /// the peak force comes from the step ends), for callers that read the depth, path, time
+  /// or energies only (fits, diagnosis). Not together with record_history.
+  bool sample_forces = true;
+  TrajectoryIntegrator integrator = TrajectoryIntegrator::series;
+  bool use_cap = true;  ///< false: the rigid nose alone, even if a cap is given
   /// Once the nose is fully embedded (and a cap no longer crushes) the force depends on the
   /// speed alone, F = c0 + c1 v + c2 v^2, and the rest of the run has an exact closed form
   /// (used when c2 > 0 and the body decelerates there). false: CVODE integrates the whole
