@@ -21,163 +21,17 @@
 // 1 s, so that every run (model and truth) ends at the stop velocity, not at the time bound.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <cstdio>
-#include <limits>
 #include <string>
-#include <vector>
 
-#include "reference_setup.hpp"
+#include "hidden_support.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
-#include "soilpen/errors.hpp"
 #include "soilpen/penetration/planar.hpp"
 #include "soilpen/penetration/trajectory.hpp"
-#include "truth.hpp"
 
 namespace soilpen {
 namespace {
 
-constexpr int kSeeds = 10;
-constexpr int kTestSeeds = 7001;
-constexpr int kPowerSeeds = 1001;
-constexpr double kNoise = 0.03;
-
-ForwardSetup hidden_setup() {
-  ForwardSetup setup = test::rigid_reference_setup();
-  setup.trajectory.t_max_s = 1.0;
-  return setup;
-}
-
-// The truth's body and soil from the setup's numbers (only the numbers: the truth has its
-// own physics).
-truth::Body truth_body(const ForwardSetup& setup) {
-  truth::Body b;
-  b.mass_kg = setup.imitator.mass_kg;
-  b.diameter_m = setup.imitator.diameter_m;
-  b.nose = truth::Nose::ogive;
-  b.crh = setup.imitator.nose.crh;
-  b.friction = setup.imitator.friction_soil;
-  return b;
-}
-truth::Soil truth_soil(const ForwardSetup& setup) {
-  truth::Soil s;
-  s.static_Pa = setup.law.static_Pa;
-  s.inertial_B = setup.law.inertial_B;
-  s.linear_Pa_s_per_m = setup.law.linear_Pa_s_per_m;
-  s.density_kg_m3 = setup.law.density_kg_m3;
-  return s;
-}
-
-// The trainer's field batch (docs/physics.md, diagnosis): 35-57 m/s x 45, 60, 80 deg x 8 = 96.
-truth::Design field_batch() {
-  return {{35, 45, 52, 57}, {45, 60, 80}, 8};
-}
-// A wide design spanning 10-80 m/s and 30-90 deg: 4 x 3 conditions x 8 shots = 96.
-truth::Design wide_design() {
-  return {{10, 30, 55, 80}, {30, 60, 90}, 8};
-}
-ShotDesign shot_design(const truth::Design& d) {
-  return {d.velocities_mps, d.angles_deg, d.replicates};
-}
-
-DiagnosisData truth_data(const ForwardSetup& setup, const truth::Effects& effects,
-                         const truth::Design& design, std::uint64_t seed, double moisture_max) {
-  const std::vector<truth::Row> rows = truth::generate(
-      truth_body(setup), truth_soil(setup), effects, design, {kNoise, 0, seed}, moisture_max);
-  DiagnosisData data;
-  ObservationSet& set = data.observations;
-  set.file = "(truth)";
-  set.has_sigma = true;
-  if (moisture_max > 0) set.covariate_names.push_back("moisture");
-  for (const truth::Row& r : rows) {
-    Observation o;
-    o.shot = r.shot;
-    o.velocity_mps = r.velocity_mps;
-    o.angle_deg = r.angle_deg;
-    o.depth_m = r.depth_m;
-    o.sigma_m = r.sigma_m;
-    if (moisture_max > 0) o.covariates["moisture"] = r.moisture;
-    set.rows.push_back(o);
-  }
-  return data;
-}
-
-struct Tally {
-  int named = 0, inside = 0, wrong = 0, none = 0;
-  std::string answers;  // per seed: the answer, and the best candidate's size and interval
-};
-
-// Diagnoses the data of `make(seed)` for seeds first..first+9; `cause` is the right answer
-// and `truth_size` the effect's size in the candidate's constant.
-template <class Make>
-Tally tally(const std::string& cause, double truth_size, int first, const Make& make,
-            const ForwardSetup& setup = hidden_setup()) {
-  Tally t;
-  for (int seed = first; seed < first + kSeeds; ++seed) {
-    const DiagnosisData data = make(setup, static_cast<std::uint64_t>(seed));
-    const Diagnosis d = diagnose(setup, data);
-    t.answers += "\n  seed " + std::to_string(seed) + ": " + d.cause;
-    if (d.best >= 0) {
-      const CandidateResult& best = d.candidates[static_cast<std::size_t>(d.best)];
-      t.answers += " (best " + best.name + " " + best.size_name + " = " +
-                   std::to_string(best.size) + " in [" + std::to_string(best.size_low) + ", " +
-                   std::to_string(best.size_high) + "], dBIC vs baseline " +
-                   std::to_string(d.baseline.bic - best.bic) + ")";
-    }
-    if (d.cause == cause && cause != "none") {
-      ++t.named;
-      const CandidateResult& best = d.candidates[static_cast<std::size_t>(d.best)];
-      if (best.size_low <= truth_size && truth_size <= best.size_high) ++t.inside;
-    } else if (d.cause == "none") {
-      ++t.none;
-    } else if (d.cause != "ambiguous") {
-      ++t.wrong;
-    }
-  }
-  std::printf("[ tally    ] %s size %g seeds %d..%d: named %d inside %d none %d wrong %d%s\n",
-              cause.c_str(), truth_size, first, first + kSeeds - 1, t.named, t.inside, t.none,
-              t.wrong, t.answers.c_str());
-  return t;
-}
-
-Tally from_truth(const std::string& cause, double size, const truth::Effects& effects,
-                 const truth::Design& design, int first, double moisture_max = 0) {
-  return tally(cause, size, first, [&](const ForwardSetup& setup, std::uint64_t seed) {
-    return truth_data(setup, effects, design, seed, moisture_max);
-  });
-}
-
-void expect_found(const Tally& t) {
-  EXPECT_GE(t.named, 9) << t.answers;
-  EXPECT_GE(t.inside, 8) << t.answers;
-}
-
-truth::Effects overburden(double k) {
-  truth::Effects e;
-  e.overburden_k = k;
-  return e;
-}
-truth::Effects rate(double c) {
-  truth::Effects e;
-  e.rate_Pa_s_per_m = c;
-  return e;
-}
-truth::Effects layer(double h, double pa) {
-  truth::Effects e;
-  e.layer_thickness_m = h;
-  e.layer_Pa = pa;
-  return e;
-}
-truth::Effects moisture(double c) {
-  truth::Effects e;
-  e.moisture_Pa_per_unit = c;
-  return e;
-}
-truth::Effects datum(double m) {
-  truth::Effects e;
-  e.datum_offset_m = m;
-  return e;
-}
+using namespace hidden;
 
 // ---- The tests (seeds 7001..7010) ------------------------------------------------------
 
@@ -266,7 +120,7 @@ TEST(HiddenEffect, RateFromFieldBatchDepthsAloneIsNeverNamedWrongly) {
   // from the fitted R and B: the answer may be none, ambiguous or rate, but a wrong cause
   // named with confidence in at most 1 of 10 seeds.
   const Tally t = from_truth("rate", 2e4, rate(2e4), field_batch(), kTestSeeds);
-  EXPECT_LE(t.wrong, 1) << t.answers;
+  EXPECT_LE(t.wrong + t.unexplained, 1) << t.answers;
 }
 
 // ---- The power runs that chose the sizes (seeds 1001..1010; not part of the suite) -------

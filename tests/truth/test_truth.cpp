@@ -26,14 +26,19 @@ struct NoseCase {
 };
 
 std::vector<NoseCase> noses() {
-  truth::Body flat, cone, ogive, ogive3;
+  truth::Body flat, cone, ogive, ogive3, hemisphere;
   flat.nose = truth::Nose::flat;
   cone.nose = truth::Nose::cone;
   cone.cone_length_m = 0.06;
   ogive.crh = 1.5;  // the trainer's
   ogive3.crh = 3.0;
   ogive3.friction = 0.1;
-  return {{"flat", flat}, {"cone", cone}, {"ogive1.5", ogive}, {"ogive3", ogive3}};
+  hemisphere.nose = truth::Nose::hemisphere;
+  return {{"flat", flat},
+          {"cone", cone},
+          {"ogive1.5", ogive},
+          {"ogive3", ogive3},
+          {"hemisphere", hemisphere}};
 }
 
 Imitator imitator_of(const truth::Body& b) {
@@ -42,10 +47,11 @@ Imitator imitator_of(const truth::Body& b) {
   im.mass_kg = b.mass_kg;
   im.diameter_m = b.diameter_m;
   im.friction_soil = b.friction;
-  im.nose.shape = b.nose == truth::Nose::flat   ? NoseShape::flat
-                  : b.nose == truth::Nose::cone ? NoseShape::cone
-                                                : NoseShape::ogive;
-  im.nose.crh = b.crh;
+  im.nose.shape = b.nose == truth::Nose::flat         ? NoseShape::flat
+                  : b.nose == truth::Nose::cone       ? NoseShape::cone
+                  : b.nose == truth::Nose::hemisphere ? NoseShape::hemisphere
+                                                      : NoseShape::ogive;
+  im.nose.crh = b.nose == truth::Nose::hemisphere ? 0.5 : b.crh;
   im.nose.cone_length_m = b.cone_length_m;
   return im;
 }
@@ -222,6 +228,98 @@ TEST(Truth, NonCandidateFormsChangeTheDepthAsTheirDefinitionsSay) {
   EXPECT_NEAR(truth::axial_force(flat, soil, vd, 0, d, 40, 1) -
                   truth::axial_force(flat, soil, {}, 0, d, 40, 1),
               area * 2e5 * 40 * d, 1e-9 * area * 2e5);
+}
+
+// A 40 mm steel ball (a hemisphere nose, 0.26 kg, mu 0.3) in a soft soil, R = 4e4 Pa: the
+// body of the drop tests of the hidden-effect suite.
+truth::Body small_sphere() {
+  truth::Body b;
+  b.nose = truth::Nose::hemisphere;
+  b.mass_kg = 0.26;
+  b.diameter_m = 0.04;
+  b.friction = 0.3;
+  return b;
+}
+truth::Soil soft_soil() {
+  truth::Soil s;
+  s.static_Pa = 4e4;
+  s.inertial_B = 1.0;
+  s.density_kg_m3 = 1600;
+  return s;
+}
+
+TEST(Truth, HemisphereForceFullyEmbeddedHasItsClosedForm) {
+  // With phi the arc angle (truth.hpp), F = int_0^{pi/2} 2 pi a^2 (sin cos + mu sin^2)
+  // [R + B rho v^2 cos^2] dphi = pi a^2 [R (1 + mu pi / 2) + B rho v^2 (1 / 2 + mu pi / 8)].
+  const truth::Body b = small_sphere();
+  const truth::Soil soil = soft_soil();
+  const double a = 0.5 * b.diameter_m, pi = std::numbers::pi, mu = b.friction;
+  for (const double v : {0.5, 4.0, 40.0}) {
+    const double exact =
+        pi * a * a *
+        (soil.static_Pa * (1 + mu * pi / 2) +
+         soil.inertial_B * soil.density_kg_m3 * v * v * (0.5 + mu * pi / 8));
+    for (const double z : {a, 1.5 * a, 0.3}) {
+      EXPECT_NEAR(truth::axial_force(b, soil, {}, 0, z, v, 1.0), exact, 1e-12 * exact)
+          << "z " << z << " v " << v;
+    }
+  }
+}
+
+TEST(Truth, AgreesWithPenetrationModelAtRest) {
+  // Stop velocity 0 (the depth at rest): the truth continues its force past u = 0 (truth.hpp)
+  // and soilpen ends at the root of v. Every nose in the soil of the other tests, and the
+  // small sphere of the drop tests at 0.2-4 m/s vertically and at 60 deg, plain and with an
+  // overburden (k = 40). The truth's step is 1e-5 m here (the drop tests' depths are 2-38
+  // mm; at the default 2e-4 m a 2 mm run has 10 steps and an error of 8e-7); halving it moves
+  // the depth by < 1e-8 relative (measured: 2.4e-9 at 0.2 m/s).
+  TrajectoryOptions rest = rigid_options();
+  rest.stop_velocity_mps = 0;
+  truth::Options truth_rest, truth_fine;
+  truth_rest.stop_velocity_mps = 0;
+  truth_rest.max_step_m = 1e-5;
+  truth_fine.stop_velocity_mps = 0;
+  truth_fine.max_step_m = 5e-6;
+  struct Case {
+    std::string name;
+    truth::Body body;
+    truth::Soil soil;
+    std::vector<double> velocities;
+    std::vector<double> angles;
+  };
+  std::vector<Case> cases;
+  for (const NoseCase& n : noses()) cases.push_back({n.name, n.body, {}, {10, 45}, {45, 90}});
+  cases.push_back({"small sphere", small_sphere(), soft_soil(), {0.2, 1, 4}, {60, 90}});
+  double worst = 0;
+  for (const Case& c : cases) {
+    for (const double k : {0.0, 40.0}) {
+      ResistanceLaw law = law_of(c.soil);
+      ShotModel m;
+      m.law = law;
+      make_candidate("overburden")->apply({k}, Observation{}, m);
+      truth::Effects effects;
+      effects.overburden_k = k;
+      const PenetrationModel model(imitator_of(c.body), m.law);
+      for (const double v : c.velocities) {
+        for (const double angle : c.angles) {
+          const TrajectoryResult r = model.solve({v, angle}, rest);
+          ASSERT_EQ(r.stop_reason, StopReason::at_rest) << c.name;
+          const double t = truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_rest).depth_m;
+          const double fine =
+              truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_fine).depth_m;
+          EXPECT_NEAR(t, fine, 1e-8 * fine) << c.name << " " << v << " m/s " << angle << " deg";
+          const double rel = std::abs(r.depth_m - t) / t;
+          worst = std::max(worst, rel);
+          EXPECT_LT(rel, 1e-6) << c.name << " k " << k << " " << v << " m/s " << angle
+                               << " deg: soilpen " << r.depth_m << " truth " << t;
+        }
+      }
+    }
+  }
+  char worst_text[32];
+  std::snprintf(worst_text, sizeof worst_text, "%.3g", worst);
+  RecordProperty("worst_relative_depth_difference_at_rest", worst_text);
+  std::printf("worst relative depth difference at rest: %s\n", worst_text);
 }
 
 }  // namespace

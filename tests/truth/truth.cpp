@@ -20,6 +20,7 @@ struct Profile {
   explicit Profile(const Body& b)
       : nose(b.nose), a(0.5 * b.diameter_m), length(0), ogive_radius(0) {
     if (nose == Nose::cone) length = b.cone_length_m;
+    if (nose == Nose::hemisphere) length = a;  // integrated in its arc angle (force())
     if (nose == Nose::ogive) {
       // Tangent ogive of CRH psi: arc radius Ro = 2 psi a centred on the shoulder's plane at
       // Ro - a off the axis; tip where the arc meets the axis: L = sqrt(Ro^2 - (Ro - a)^2).
@@ -53,15 +54,26 @@ const Rule& rule(int n) {
   return cache.back().second;
 }
 
-// Normal stress on an element at normal speed vn and vertical depth d.
-double stress(const Soil& soil, const Effects& e, double moisture, double vn, double d) {
-  if (vn <= 0) return 0;
+// The static strength of an element at vertical depth d, with every effect on it.
+double strength(const Soil& soil, const Effects& e, double moisture, double d) {
   double strength = std::max(0.0, soil.static_Pa + e.moisture_Pa_per_unit * moisture);
   strength += e.overburden_k * soil.density_kg_m3 * 9.80665 * d;
   if (e.power15_Pa_per_m15 != 0) strength += e.power15_Pa_per_m15 * std::pow(std::max(d, 0.0), 1.5);
   if (e.layer_Pa != 0 && d < e.layer_thickness_m) strength += e.layer_Pa;
-  return strength + soil.inertial_B * soil.density_kg_m3 * vn * vn +
+  return strength;
+}
+
+// Normal stress on an element at normal speed vn and vertical depth d.
+double stress(const Soil& soil, const Effects& e, double moisture, double vn, double d) {
+  if (vn <= 0) return 0;
+  return strength(soil, e, moisture, d) + soil.inertial_B * soil.density_kg_m3 * vn * vn +
          (soil.linear_Pa_s_per_m + e.rate_Pa_s_per_m) * vn + e.velocity_depth_Pa_s_per_m2 * vn * d;
+}
+
+// The stress continued to un = vn^2 <= 0 (a stop velocity of 0, truth.hpp): the polynomial
+// part in un; the terms in vn, zero at rest, are dropped.
+double stress_continued(const Soil& soil, const Effects& e, double moisture, double un, double d) {
+  return strength(soil, e, moisture, d) + soil.inertial_B * soil.density_kg_m3 * un;
 }
 
 struct Shot {
@@ -73,14 +85,21 @@ struct Shot {
   Profile profile;
 };
 
-double force(const Shot& c, double z, double v) {
-  if (v <= 0 || z < 0) return 0;
+// The speed of a force evaluation: v and u = v^2, or (continued) a u <= 0 past rest.
+struct Speed {
+  double v, u;
+  bool continued;
+};
+
+double force(const Shot& c, double z, const Speed& speed) {
+  if ((!speed.continued && speed.v <= 0) || z < 0) return 0;
   const Profile& p = c.profile;
-  double f = 0;
-  if (p.nose == Nose::flat) {
-    f += kPi * p.a * p.a * stress(c.soil, c.effects, c.moisture, v, z * c.sin_theta);
-    return f;
-  }
+  const auto sigma = [&](double sin_beta, double d) {
+    return speed.continued ? stress_continued(c.soil, c.effects, c.moisture,
+                                              speed.u * sin_beta * sin_beta, d)
+                           : stress(c.soil, c.effects, c.moisture, speed.v * sin_beta, d);
+  };
+  if (p.nose == Nose::flat) return kPi * p.a * p.a * sigma(1.0, z * c.sin_theta);
   const double wetted = std::min(z, p.length);
   if (wetted <= 0) return 0;
   // Panels split where the integrand jumps (a layer's base, d = h at s = z - h / sin).
@@ -90,16 +109,30 @@ double force(const Shot& c, double z, double v) {
     if (s_base > 0 && s_base < wetted) cuts.insert(cuts.begin() + 1, s_base);
   }
   const Rule& q = rule(c.options.quadrature_points);
+  double f = 0;
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+    if (p.nose == Nose::hemisphere) {
+      // In the arc angle phi (truth.hpp): cos phi = 1 - s / a.
+      const auto phi_of = [&](double s) { return std::acos(std::clamp(1 - s / p.a, -1.0, 1.0)); };
+      const double lo = phi_of(cuts[k]), hi = phi_of(cuts[k + 1]);
+      const double half = 0.5 * (hi - lo), mid = 0.5 * (hi + lo);
+      for (std::size_t i = 0; i < q.x.size(); ++i) {
+        const double phi = mid + half * q.x[i], sin_phi = std::sin(phi), cos_phi = std::cos(phi);
+        const double s = p.a * (1 - cos_phi);
+        f += half * q.w[i] * 2 * kPi * p.a * p.a *
+             (sin_phi * cos_phi + c.body.friction * sin_phi * sin_phi) *
+             sigma(cos_phi, (z - s) * c.sin_theta);
+      }
+      continue;
+    }
     const double lo = cuts[k], hi = cuts[k + 1], half = 0.5 * (hi - lo), mid = 0.5 * (hi + lo);
     for (std::size_t i = 0; i < q.x.size(); ++i) {
       const double s = mid + half * q.x[i];
       double r, slope;
       p.at(s, r, slope);
       const double sin_beta = slope / std::sqrt(1 + slope * slope);
-      const double sigma =
-          stress(c.soil, c.effects, c.moisture, v * sin_beta, (z - s) * c.sin_theta);
-      f += half * q.w[i] * 2 * kPi * r * (slope + c.body.friction) * sigma;
+      f += half * q.w[i] * 2 * kPi * r * (slope + c.body.friction) *
+           sigma(sin_beta, (z - s) * c.sin_theta);
     }
   }
   return f;
@@ -112,7 +145,8 @@ struct State {
 State derivative(const Shot& c, double z, const State& y) {
   const double v = std::sqrt(std::max(y.u, 0.0));
   const double g = c.options.gravity_mps2 * c.sin_theta;
-  return {2 * (g - force(c, z, v) / c.body.mass_kg), v > 0 ? 1 / v : 0};
+  const bool continued = c.options.stop_velocity_mps == 0 && y.u <= 0;
+  return {2 * (g - force(c, z, {v, y.u, continued}) / c.body.mass_kg), v > 0 ? 1 / v : 0};
 }
 State rk4(const Shot& c, double z, const State& y, double h) {
   const State k1 = derivative(c, z, y);
@@ -154,13 +188,14 @@ void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weig
 double axial_force(const Body& body, const Soil& soil, const Effects& effects, double moisture,
                    double path_m, double speed_mps, double sin_theta, const Options& options) {
   const Shot c{body, soil, effects, moisture, sin_theta, options, Profile(body)};
-  return force(c, path_m, speed_mps);
+  return force(c, path_m, {speed_mps, speed_mps * speed_mps, false});
 }
 
 Result penetrate(const Body& body, const Soil& soil, const Effects& effects, double velocity_mps,
                  double angle_deg, double moisture, const Options& options) {
   if (!(velocity_mps > options.stop_velocity_mps) || !(angle_deg > 0 && angle_deg <= 90) ||
-      !(body.mass_kg > 0) || !(options.max_step_m > 0) || !(options.stop_velocity_mps > 0)) {
+      !(body.mass_kg > 0) || !(options.max_step_m > 0) || !(options.stop_velocity_mps >= 0) ||
+      (options.stop_velocity_mps == 0 && !(soil.static_Pa > 0))) {
     throw std::invalid_argument("truth::penetrate: bad input");
   }
   const double sin_theta = std::sin(angle_deg * kPi / 180);

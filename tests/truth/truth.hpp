@@ -18,6 +18,17 @@
 // integrated by classical RK4 at a fixed step, with the step ends placed on the force's
 // kinks (the nose fully embedded, a layer's base reached); the body stops where v reaches
 // the stop velocity, found by a root of the last step in its length. Depth = z sin(theta).
+// A stop velocity of 0 gives the depth at rest: the force is then continued to u <= 0 as
+// its polynomial in u (the elements' static strength and B rho u sin^2(beta); the terms in
+// vn, whose continuation is not smooth, are dropped there), so that the last RK4 step's
+// stages straddling u = 0 stay accurate. The time of such a run is not accurate (1 / v has
+// a square-root singularity at rest), only its depth.
+//
+// Hemisphere nose (radius a = calibre / 2, length a): with the arc angle phi from the axis at
+// the tip, s = a (1 - cos phi), r = a sin phi, r' = cot phi, sin(beta) = cos phi, so
+//     dF = 2 pi a^2 (sin phi cos phi + mu sin^2 phi) sigma_n(v cos phi) dphi,
+// smooth in phi although r' is infinite at the tip; fully embedded in the plain law,
+//     F = pi a^2 [R (1 + mu pi / 2) + B rho v^2 (1 / 2 + mu pi / 8)].
 //
 // The effects (Effects) each change the law by their physical definition: a static strength
 // growing with each element's depth (overburden k rho g d), a velocity-linear rate term, a
@@ -33,7 +44,7 @@
 
 namespace truth {
 
-enum class Nose { flat, cone, ogive };
+enum class Nose { flat, cone, ogive, hemisphere };
 
 struct Body {
   double mass_kg = 3.2;
@@ -66,7 +77,7 @@ struct Effects {
 };
 
 struct Options {
-  double stop_velocity_mps = 2.5;
+  double stop_velocity_mps = 2.5;  ///< 0: the depth at rest (needs static strength)
   double gravity_mps2 = 9.80665;
   double max_step_m = 2e-4;    ///< RK4 step in path (the convergence test halves it)
   int quadrature_points = 32;  ///< Gauss-Legendre points per surface panel

@@ -1,0 +1,215 @@
+// The shared helpers of the hidden-effect suites (hidden_support.hpp).
+#include "hidden_support.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "reference_setup.hpp"
+
+namespace soilpen::hidden {
+
+ForwardSetup hidden_setup() {
+  ForwardSetup setup = test::rigid_reference_setup();
+  setup.trajectory.t_max_s = 1.0;
+  return setup;
+}
+
+truth::Body truth_body(const ForwardSetup& setup) {
+  truth::Body b;
+  b.mass_kg = setup.imitator.mass_kg;
+  b.diameter_m = setup.imitator.diameter_m;
+  switch (setup.imitator.nose.shape) {
+    case NoseShape::ogive:
+      b.nose = truth::Nose::ogive;
+      break;
+    case NoseShape::hemisphere:
+      b.nose = truth::Nose::hemisphere;
+      break;
+    default:
+      throw std::invalid_argument("truth_body: the hidden suites use ogive or hemisphere noses");
+  }
+  b.crh = setup.imitator.nose.crh;
+  b.friction = setup.imitator.friction_soil;
+  return b;
+}
+
+truth::Soil truth_soil(const ForwardSetup& setup) {
+  truth::Soil s;
+  s.static_Pa = setup.law.static_Pa;
+  s.inertial_B = setup.law.inertial_B;
+  s.linear_Pa_s_per_m = setup.law.linear_Pa_s_per_m;
+  s.density_kg_m3 = setup.law.density_kg_m3;
+  return s;
+}
+
+truth::Options truth_options(const ForwardSetup& setup) {
+  truth::Options o;
+  o.stop_velocity_mps = setup.trajectory.stop_velocity_mps;
+  o.gravity_mps2 = setup.trajectory.gravity_mps2;
+  // Depths at rest are those of the drop tests, a few mm: steps of 1e-5 m keep the truth's
+  // RK4 error below 1e-8 there (tests/truth/test_truth.cpp, AgreesWithPenetrationModelAtRest).
+  if (o.stop_velocity_mps == 0) o.max_step_m = 1e-5;
+  return o;
+}
+
+truth::Design field_batch() {
+  return {{35, 45, 52, 57}, {45, 60, 80}, 8};
+}
+truth::Design wide_design() {
+  return {{10, 30, 55, 80}, {30, 60, 90}, 8};
+}
+ShotDesign shot_design(const truth::Design& d) {
+  return {d.velocities_mps, d.angles_deg, d.replicates};
+}
+
+DiagnosisData truth_data(const ForwardSetup& setup, const truth::Effects& effects,
+                         const truth::Design& design, std::uint64_t seed, double moisture_max,
+                         const DataNoise& noise) {
+  const std::vector<truth::Row> rows =
+      truth::generate(truth_body(setup), truth_soil(setup), effects, design,
+                      {noise.relative, noise.absolute_m, seed}, moisture_max, truth_options(setup));
+  DiagnosisData data;
+  ObservationSet& set = data.observations;
+  set.file = "(truth)";
+  set.has_sigma = noise.with_sigma;
+  if (moisture_max > 0) set.covariate_names.push_back("moisture");
+  for (const truth::Row& r : rows) {
+    Observation o;
+    o.shot = r.shot;
+    o.velocity_mps = r.velocity_mps;
+    o.angle_deg = r.angle_deg;
+    o.depth_m = r.depth_m;
+    if (noise.with_sigma) o.sigma_m = r.sigma_m;
+    if (moisture_max > 0) o.covariates["moisture"] = r.moisture;
+    set.rows.push_back(o);
+  }
+  return data;
+}
+
+int Tally::count(const std::function<bool(const Answer&)>& accept) const {
+  return static_cast<int>(std::count_if(seeds.begin(), seeds.end(), accept));
+}
+
+int Tally::baseline_lacks_fit() const {
+  return count([](const Answer& a) { return !a.baseline_adequate; });
+}
+
+bool tied_with(const Answer& a, const std::string& name) {
+  return a.cause == "ambiguous" && std::find(a.tied.begin(), a.tied.end(), name) != a.tied.end();
+}
+
+Tally tally(const std::string& cause, double truth_size, int first, const MakeData& make,
+            const ForwardSetup& setup, const DiagnoseOptions& options) {
+  Tally t;
+  for (int seed = first; seed < first + kSeeds; ++seed) {
+    const DiagnosisData data = make(setup, static_cast<std::uint64_t>(seed));
+    const Diagnosis d = diagnose(setup, data, options);
+    Answer a;
+    a.seed = static_cast<std::uint64_t>(seed);
+    a.cause = d.cause;
+    a.tied = d.tied;
+    a.closest = d.closest;
+    a.baseline_adequate = d.baseline.adequate;
+    a.noise_source = d.noise_model.source;
+    t.answers += "\n  seed " + std::to_string(seed) + ": " + d.cause;
+    if (d.cause == "ambiguous") {
+      std::string tied;
+      for (const std::string& n : d.tied) tied += (tied.empty() ? "" : ", ") + n;
+      t.answers += " [" + tied + "]";
+    }
+    if (d.cause == "unexplained") t.answers += " (closest " + d.closest + ")";
+    if (!d.baseline.adequate) t.answers += " {baseline lacks fit}";
+    if (d.best >= 0) {
+      const CandidateResult& best = d.candidates[static_cast<std::size_t>(d.best)];
+      t.answers += " (best " + best.name + " " + best.size_name + " = " +
+                   std::to_string(best.size) + " in [" + std::to_string(best.size_low) + ", " +
+                   std::to_string(best.size_high) + "], dBIC vs baseline " +
+                   std::to_string(d.baseline.bic - best.bic) + ")";
+    }
+    if (d.cause == cause && cause != "none") {
+      ++t.named;
+      const CandidateResult& best = d.candidates[static_cast<std::size_t>(d.best)];
+      if (best.size_low <= truth_size && truth_size <= best.size_high) ++t.inside;
+    } else if (d.cause == "none") {
+      ++t.none;
+    } else if (d.cause == "ambiguous") {
+      ++t.ambiguous;
+    } else if (d.cause == "unexplained") {
+      ++t.unexplained;
+    } else {
+      ++t.wrong;
+    }
+    t.seeds.push_back(std::move(a));
+  }
+  std::printf(
+      "[ tally    ] %s size %g seeds %d..%d: named %d inside %d none %d wrong %d unexplained %d "
+      "ambiguous %d baseline-lacks-fit %d (noise %s)%s\n",
+      cause.c_str(), truth_size, first, first + kSeeds - 1, t.named, t.inside, t.none, t.wrong,
+      t.unexplained, t.ambiguous, t.baseline_lacks_fit(),
+      t.seeds.empty() ? "" : t.seeds.front().noise_source.c_str(), t.answers.c_str());
+  std::fflush(stdout);
+  return t;
+}
+
+Tally from_truth(const std::string& cause, double size, const truth::Effects& effects,
+                 const truth::Design& design, int first, double moisture_max,
+                 const DataNoise& noise, const ForwardSetup& setup) {
+  return tally(
+      cause, size, first,
+      [&](const ForwardSetup& s, std::uint64_t seed) {
+        return truth_data(s, effects, design, seed, moisture_max, noise);
+      },
+      setup);
+}
+
+void expect_found(const Tally& t) {
+  EXPECT_GE(t.named, 9) << t.answers;
+  EXPECT_GE(t.inside, 8) << t.answers;
+}
+
+truth::Effects overburden(double k) {
+  truth::Effects e;
+  e.overburden_k = k;
+  return e;
+}
+truth::Effects rate(double c) {
+  truth::Effects e;
+  e.rate_Pa_s_per_m = c;
+  return e;
+}
+truth::Effects layer(double h, double pa) {
+  truth::Effects e;
+  e.layer_thickness_m = h;
+  e.layer_Pa = pa;
+  return e;
+}
+truth::Effects moisture(double c) {
+  truth::Effects e;
+  e.moisture_Pa_per_unit = c;
+  return e;
+}
+truth::Effects datum(double m) {
+  truth::Effects e;
+  e.datum_offset_m = m;
+  return e;
+}
+truth::Effects power15(double a) {
+  truth::Effects e;
+  e.power15_Pa_per_m15 = a;
+  return e;
+}
+truth::Effects oblique_shortening(double s) {
+  truth::Effects e;
+  e.oblique_shortening = s;
+  return e;
+}
+truth::Effects velocity_depth(double e_size) {
+  truth::Effects e;
+  e.velocity_depth_Pa_s_per_m2 = e_size;
+  return e;
+}
+
+}  // namespace soilpen::hidden

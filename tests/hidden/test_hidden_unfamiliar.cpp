@@ -1,0 +1,222 @@
+// Hidden-effect tests of `diagnose` on effects that are no candidate's form, on relative
+// (depth-proportional) noise with and without a sigma_m column, on vertical drop tests at
+// rest, and on clean data (ctest label `long`, like test_hidden_effects.cpp). The data come
+// from the independent truth (tests/truth/truth.hpp), never from the model the diagnosis fits.
+//
+// Seeds: each test runs seeds 7001..7010; its effect size (or design) was chosen by a power
+// run on the disjoint seeds 1001..1010 (the DISABLED_ tests at the end, run with
+// --gtest_also_run_disabled_tests --gtest_filter='HiddenUnfamiliarPower.*'). The thresholds
+// are over the 10 test seeds and stated at each test with the counts measured on both runs.
+//
+// What an unfamiliar effect must get: the diagnosis is not told the form, so the honest
+// answers are "I do not know" (`unexplained`, or `ambiguous` with the true family tied) or the
+// candidate of the closest physical family; a wrong cause named with confidence - or `none`,
+// when the effect is clearly there - is a failure. Each such test also checks that the effect
+// was detectable: the baseline lacks fit (its lack-of-fit or trend test fails) in >= 9 seeds.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "hidden_support.hpp"
+#include "soilpen/diagnosis/discrepancy.hpp"
+
+namespace soilpen {
+namespace {
+
+using namespace hidden;
+
+// The wide design with an absolute part of the noise, as a depth gauge reads: 3 % + 2 mm.
+constexpr DataNoise kGaugeNoise{0.03, 0.002, true};
+
+// Relative noise only, 5 % of the depth (a measurement whose error grows with the depth).
+constexpr DataNoise kRelativeWithSigma{0.05, 0, true};
+constexpr DataNoise kRelativeNoSigma{0.05, 0, false};
+
+// The wide design with 4 replicates (48 shots): the relative-noise tests.
+truth::Design wide_design_4() {
+  return {{10, 30, 55, 80}, {30, 60, 90}, 4};
+}
+
+bool unexplained_or_tied(const Answer& a, const std::vector<std::string>& family) {
+  if (a.cause == "unexplained") return true;
+  for (const std::string& f : family)
+    if (a.cause == f || tied_with(a, f)) return true;
+  return false;
+}
+
+// The sizes (chosen by the power runs below).
+constexpr double kPower15 = 1e6;           // Pa / m^1.5
+constexpr double kShortening = 0.1;        // 1 - s cos^2(theta)
+constexpr double kVelocityDepth = 2e5;     // Pa s / m^2
+constexpr double kRelativeOverburden = 300;
+constexpr double kDropOverburden = 40;
+
+// The drop tests' body and soil: a 40 mm steel ball (0.26 kg; a hemisphere nose, whose rear
+// half never carries load in the model, as behind a sphere the soil separates) dropped into a
+// soft clay-like soil, R = 4e4 Pa (a few times an undrained strength of ~10 kPa), B = 1,
+// rho = 1600 kg/m^3, the depth read at rest (stop velocity 0): from 0.2 to 4 m/s (2 mm to
+// 0.8 m of drop height) the ball stops at 2 to 38 mm, nose first, its static resistance
+// (~70 N fully embedded) far above its weight (2.6 N).
+ForwardSetup drop_setup() {
+  ForwardSetup setup = hidden_setup();
+  Imitator& im = setup.imitator;
+  im.name = "steel ball 40 mm";
+  im.mass_kg = 0.26;
+  im.diameter_m = 0.04;
+  im.length_m = 0.04;
+  im.nose = NoseProfile{};
+  im.nose.shape = NoseShape::hemisphere;
+  im.nose.crh = 0.5;
+  im.friction_soil = 0.3;
+  im.cap.reset();
+  im.centre_of_mass_from_tip_m.reset();
+  im.pitch_inertia_kg_m2.reset();
+  setup.law.static_Pa = 4e4;
+  setup.law.inertial_B = 1.0;
+  setup.law.linear_Pa_s_per_m = 0;
+  setup.law.density_kg_m3 = 1600;
+  setup.trajectory.stop_velocity_mps = 0;
+  return setup;
+}
+// Six drop heights, 4 replicates each, one angle (24 shots); noise 3 % + 0.3 mm.
+truth::Design drop_design() {
+  return {{0.2, 0.5, 1, 2, 3, 4}, {90}, 4};
+}
+constexpr DataNoise kDropNoise{0.03, 0.0003, true};
+
+// ---- Forms no candidate has (the wide design, 3 % + 2 mm) -------------------------------
+
+TEST(HiddenUnfamiliar, StrengthGrowingAsDepthToTheThreeHalves) {
+  // R += a d^1.5. Its closest family is overburden (a static strength growing with depth;
+  // d^1.5 is a convex version of its k rho g d), so `overburden` named is acceptable, as are
+  // `unexplained` and `ambiguous` with overburden tied; any other cause, or `none`, is not.
+  const Tally t = from_truth("power15", kPower15, power15(kPower15), wide_design(), kTestSeeds, 0,
+                             kGaugeNoise);
+  EXPECT_GE(t.count([](const Answer& a) { return unexplained_or_tied(a, {"overburden"}); }), 9)
+      << t.answers;
+  EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;
+}
+
+TEST(HiddenUnfamiliar, ObliqueShorteningOfTheReadDepth) {
+  // The read depth x (1 - s cos^2 theta): a multiplicative shortening growing with obliquity
+  // that no candidate's physics makes. oblique_rotation also shortens oblique shots, but
+  // through the body's pitching, by an amount its planar model fixes (it has no constant of
+  // its own), not by a free factor of the reading; naming it (or any cause) with confidence
+  // is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever is tied).
+  const Tally t = from_truth("oblique_shortening", kShortening, oblique_shortening(kShortening),
+                             wide_design(), kTestSeeds, 0, kGaugeNoise);
+  EXPECT_GE(t.count([](const Answer& a) {
+    return a.cause == "unexplained" || a.cause == "ambiguous";
+  }), 9) << t.answers;
+  EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;
+}
+
+TEST(HiddenUnfamiliar, StressGrowingWithVelocityTimesDepth) {
+  // sigma += e vn d: a rate term whose coefficient grows with depth, or a depth strength that
+  // grows with velocity; both rate and overburden are of its family, so either named is
+  // acceptable, as are `unexplained` and `ambiguous` with one of them tied.
+  const Tally t = from_truth("velocity_depth", kVelocityDepth, velocity_depth(kVelocityDepth),
+                             wide_design(), kTestSeeds, 0, kGaugeNoise);
+  EXPECT_GE(t.count([](const Answer& a) { return unexplained_or_tied(a, {"rate", "overburden"}); }),
+            9)
+      << t.answers;
+  EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;
+}
+
+// ---- Relative noise (5 % of the depth), with and without a sigma_m column ----------------
+// Without sigma_m the noise comes from the replicates' pure error, sigma^2 = a^2 + (b d)^2 by
+// maximum likelihood (noise.hpp), and the lack of fit is the replicate F test; with it, the
+// file's sigma and the chi2 test. Each test checks that its route was taken.
+
+bool source_is(const Tally& t, const std::string& source) {
+  return t.count([&](const Answer& a) { return a.noise_source == source; }) == kSeeds;
+}
+
+TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseWithSigma) {
+  const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
+                             wide_design_4(), kTestSeeds, 0, kRelativeWithSigma);
+  EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
+  expect_found(t);
+}
+
+TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseFromReplicates) {
+  const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
+                             wide_design_4(), kTestSeeds, 0, kRelativeNoSigma);
+  EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
+  expect_found(t);
+}
+
+TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseWithSigmaGivesNone) {
+  const Tally t = from_truth("none", 0, {}, wide_design_4(), kTestSeeds, 0, kRelativeWithSigma);
+  EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
+  EXPECT_GE(t.none, 9) << t.answers;
+}
+
+TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
+  const Tally t = from_truth("none", 0, {}, wide_design_4(), kTestSeeds, 0, kRelativeNoSigma);
+  EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
+  EXPECT_GE(t.none, 9) << t.answers;
+}
+
+// ---- Vertical drop tests, depths at rest -------------------------------------------------
+
+TEST(HiddenUnfamiliar, OverburdenInDropTestsAtRest) {
+  // R + k rho g d with k = kDropOverburden: at the deepest (38 mm) about +24 kPa on R = 40 kPa.
+  const Tally t = from_truth("overburden", kDropOverburden, overburden(kDropOverburden),
+                             drop_design(), kTestSeeds, 0, kDropNoise, drop_setup());
+  expect_found(t);
+}
+
+TEST(HiddenUnfamiliar, CleanDropTestsGiveNone) {
+  const Tally t = from_truth("none", 0, {}, drop_design(), kTestSeeds, 0, kDropNoise, drop_setup());
+  EXPECT_GE(t.none, 9) << t.answers;
+}
+
+// ---- Clean data (3 % + 2 mm) -------------------------------------------------------------
+
+TEST(HiddenUnfamiliar, CleanWideDesignGivesNone) {
+  const Tally t = from_truth("none", 0, {}, wide_design(), kTestSeeds, 0, kGaugeNoise);
+  EXPECT_GE(t.none, 9) << t.answers;
+}
+
+TEST(HiddenUnfamiliar, CleanFieldBatchGivesNone) {
+  const Tally t = from_truth("none", 0, {}, field_batch(), kTestSeeds, 0, kGaugeNoise);
+  EXPECT_GE(t.none, 9) << t.answers;
+}
+
+// ---- The power runs that chose the sizes (seeds 1001..1010; not part of the suite) -------
+// Each prints a tally per size tried.
+
+TEST(HiddenUnfamiliarPower, DISABLED_Power15) {
+  for (const double a : {3e5, 1e6, 3e6})
+    from_truth("power15", a, power15(a), wide_design(), kPowerSeeds, 0, kGaugeNoise);
+}
+TEST(HiddenUnfamiliarPower, DISABLED_ObliqueShortening) {
+  for (const double s : {0.05, 0.1, 0.2})
+    from_truth("oblique_shortening", s, oblique_shortening(s), wide_design(), kPowerSeeds, 0,
+               kGaugeNoise);
+}
+TEST(HiddenUnfamiliarPower, DISABLED_VelocityDepth) {
+  for (const double e : {5e4, 2e5, 1e6})
+    from_truth("velocity_depth", e, velocity_depth(e), wide_design(), kPowerSeeds, 0, kGaugeNoise);
+}
+TEST(HiddenUnfamiliarPower, DISABLED_RelativeNoise) {
+  for (const DataNoise& noise : {kRelativeWithSigma, kRelativeNoSigma}) {
+    from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden), wide_design_4(),
+               kPowerSeeds, 0, noise);
+    from_truth("none", 0, {}, wide_design_4(), kPowerSeeds, 0, noise);
+  }
+}
+TEST(HiddenUnfamiliarPower, DISABLED_Drop) {
+  for (const double k : {10.0, 20.0, 40.0, 80.0})
+    from_truth("overburden", k, overburden(k), drop_design(), kPowerSeeds, 0, kDropNoise,
+               drop_setup());
+  from_truth("none", 0, {}, drop_design(), kPowerSeeds, 0, kDropNoise, drop_setup());
+}
+TEST(HiddenUnfamiliarPower, DISABLED_Clean) {
+  from_truth("none", 0, {}, wide_design(), kPowerSeeds, 0, kGaugeNoise);
+  from_truth("none", 0, {}, field_batch(), kPowerSeeds, 0, kGaugeNoise);
+}
+
+}  // namespace
+}  // namespace soilpen
