@@ -1,11 +1,11 @@
 // The shared helpers of the hidden-effect suites (hidden_support.hpp).
 #include "hidden_support.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "reference_setup.hpp"
 
@@ -49,8 +49,8 @@ truth::Options truth_options(const ForwardSetup& setup) {
   truth::Options o;
   o.stop_velocity_mps = setup.trajectory.stop_velocity_mps;
   o.gravity_mps2 = setup.trajectory.gravity_mps2;
-  // Depths at rest are those of the drop tests, a few mm: steps of 1e-5 m keep the truth's
-  // RK4 error below 1e-8 there (tests/truth/test_truth.cpp, AgreesWithPenetrationModelAtRest).
+  // Depths at rest are those of the drop tests, 2-38 mm: steps of 1e-5 m keep the truth's RK4
+  // error below 1e-10 there (tests/truth/test_truth.cpp, AgreesWithPenetrationModelAtRest).
   if (o.stop_velocity_mps == 0) o.max_step_m = 1e-5;
   return o;
 }

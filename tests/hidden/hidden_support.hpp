@@ -56,17 +56,17 @@ DiagnosisData truth_data(const ForwardSetup& setup, const truth::Effects& effect
 /// One seed's answer.
 struct Answer {
   std::uint64_t seed = 0;
-  std::string cause;                ///< the diagnosis's answer
-  std::vector<std::string> tied;    ///< when ambiguous
-  std::string closest;              ///< when unexplained
-  bool baseline_adequate = true;    ///< the baseline passes lack of fit and trend tests
-  std::string noise_source;         ///< NoiseModel::source
+  std::string cause;              ///< the diagnosis's answer
+  std::vector<std::string> tied;  ///< when ambiguous
+  std::string closest;            ///< when unexplained
+  bool baseline_adequate = true;  ///< the baseline passes lack of fit and trend tests
+  std::string noise_source;       ///< NoiseModel::source
 };
 
 struct Tally {
-  int named = 0;        ///< the right cause named (never counted for cause "none")
-  int inside = 0;       ///< ... with the true size inside its 95 % interval
-  int wrong = 0;        ///< a candidate other than the right one named
+  int named = 0;   ///< the right cause named (never counted for cause "none")
+  int inside = 0;  ///< ... with the true size inside its 95 % interval
+  int wrong = 0;   ///< a candidate other than the right one named
   int none = 0;
   int unexplained = 0;
   int ambiguous = 0;

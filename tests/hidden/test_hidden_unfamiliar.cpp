@@ -45,9 +45,9 @@ bool unexplained_or_tied(const Answer& a, const std::vector<std::string>& family
 }
 
 // The sizes (chosen by the power runs below).
-constexpr double kPower15 = 1e6;           // Pa / m^1.5
-constexpr double kShortening = 0.1;        // 1 - s cos^2(theta)
-constexpr double kVelocityDepth = 2e5;     // Pa s / m^2
+constexpr double kPower15 = 1e6;        // Pa / m^1.5
+constexpr double kShortening = 0.1;     // 1 - s cos^2(theta)
+constexpr double kVelocityDepth = 2e5;  // Pa s / m^2
 constexpr double kRelativeOverburden = 300;
 constexpr double kDropOverburden = 40;
 
@@ -90,8 +90,8 @@ TEST(HiddenUnfamiliar, StrengthGrowingAsDepthToTheThreeHalves) {
   // R += a d^1.5. Its closest family is overburden (a static strength growing with depth;
   // d^1.5 is a convex version of its k rho g d), so `overburden` named is acceptable, as are
   // `unexplained` and `ambiguous` with overburden tied; any other cause, or `none`, is not.
-  const Tally t = from_truth("power15", kPower15, power15(kPower15), wide_design(), kTestSeeds, 0,
-                             kGaugeNoise);
+  const Tally t =
+      from_truth("power15", kPower15, power15(kPower15), wide_design(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.count([](const Answer& a) { return unexplained_or_tied(a, {"overburden"}); }), 9)
       << t.answers;
   EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;
@@ -105,9 +105,10 @@ TEST(HiddenUnfamiliar, ObliqueShorteningOfTheReadDepth) {
   // is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever is tied).
   const Tally t = from_truth("oblique_shortening", kShortening, oblique_shortening(kShortening),
                              wide_design(), kTestSeeds, 0, kGaugeNoise);
-  EXPECT_GE(t.count([](const Answer& a) {
-    return a.cause == "unexplained" || a.cause == "ambiguous";
-  }), 9) << t.answers;
+  EXPECT_GE(
+      t.count([](const Answer& a) { return a.cause == "unexplained" || a.cause == "ambiguous"; }),
+      9)
+      << t.answers;
   EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;
 }
 
@@ -117,7 +118,9 @@ TEST(HiddenUnfamiliar, StressGrowingWithVelocityTimesDepth) {
   // acceptable, as are `unexplained` and `ambiguous` with one of them tied.
   const Tally t = from_truth("velocity_depth", kVelocityDepth, velocity_depth(kVelocityDepth),
                              wide_design(), kTestSeeds, 0, kGaugeNoise);
-  EXPECT_GE(t.count([](const Answer& a) { return unexplained_or_tied(a, {"rate", "overburden"}); }),
+  EXPECT_GE(t.count([](const Answer& a) {
+    return unexplained_or_tied(a, {"rate", "overburden"});
+  }),
             9)
       << t.answers;
   EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;

@@ -255,10 +255,9 @@ TEST(Truth, HemisphereForceFullyEmbeddedHasItsClosedForm) {
   const truth::Soil soil = soft_soil();
   const double a = 0.5 * b.diameter_m, pi = std::numbers::pi, mu = b.friction;
   for (const double v : {0.5, 4.0, 40.0}) {
-    const double exact =
-        pi * a * a *
-        (soil.static_Pa * (1 + mu * pi / 2) +
-         soil.inertial_B * soil.density_kg_m3 * v * v * (0.5 + mu * pi / 8));
+    const double exact = pi * a * a *
+                         (soil.static_Pa * (1 + mu * pi / 2) +
+                          soil.inertial_B * soil.density_kg_m3 * v * v * (0.5 + mu * pi / 8));
     for (const double z : {a, 1.5 * a, 0.3}) {
       EXPECT_NEAR(truth::axial_force(b, soil, {}, 0, z, v, 1.0), exact, 1e-12 * exact)
           << "z " << z << " v " << v;
@@ -271,8 +270,8 @@ TEST(Truth, AgreesWithPenetrationModelAtRest) {
   // and soilpen ends at the root of v. Every nose in the soil of the other tests, and the
   // small sphere of the drop tests at 0.2-4 m/s vertically and at 60 deg, plain and with an
   // overburden (k = 40). The truth's step is 1e-5 m here (the drop tests' depths are 2-38
-  // mm; at the default 2e-4 m a 2 mm run has 10 steps and an error of 8e-7); halving it moves
-  // the depth by < 1e-8 relative (measured: 2.4e-9 at 0.2 m/s).
+  // mm; at the default 2e-4 m a 2 mm run has 10 steps and an error of 2e-8); halving it moves
+  // the depth by < 1e-8 relative (measured: 2e-11 at 0.2 m/s).
   TrajectoryOptions rest = rigid_options();
   rest.stop_velocity_mps = 0;
   truth::Options truth_rest, truth_fine;
@@ -304,7 +303,8 @@ TEST(Truth, AgreesWithPenetrationModelAtRest) {
         for (const double angle : c.angles) {
           const TrajectoryResult r = model.solve({v, angle}, rest);
           ASSERT_EQ(r.stop_reason, StopReason::at_rest) << c.name;
-          const double t = truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_rest).depth_m;
+          const double t =
+              truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_rest).depth_m;
           const double fine =
               truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_fine).depth_m;
           EXPECT_NEAR(t, fine, 1e-8 * fine) << c.name << " " << v << " m/s " << angle << " deg";

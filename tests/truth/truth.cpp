@@ -95,9 +95,9 @@ double force(const Shot& c, double z, const Speed& speed) {
   if ((!speed.continued && speed.v <= 0) || z < 0) return 0;
   const Profile& p = c.profile;
   const auto sigma = [&](double sin_beta, double d) {
-    return speed.continued ? stress_continued(c.soil, c.effects, c.moisture,
-                                              speed.u * sin_beta * sin_beta, d)
-                           : stress(c.soil, c.effects, c.moisture, speed.v * sin_beta, d);
+    return speed.continued
+               ? stress_continued(c.soil, c.effects, c.moisture, speed.u * sin_beta * sin_beta, d)
+               : stress(c.soil, c.effects, c.moisture, speed.v * sin_beta, d);
   };
   if (p.nose == Nose::flat) return kPi * p.a * p.a * sigma(1.0, z * c.sin_theta);
   const double wetted = std::min(z, p.length);
@@ -204,6 +204,11 @@ Result penetrate(const Body& body, const Soil& soil, const Effects& effects, dou
   // layer's base (z1 = h / sin) and the shoulder leaving it (z1 + L).
   std::vector<double> breaks;
   if (c.profile.length > 0) breaks.push_back(c.profile.length);
+  // The hemisphere's friction load density grows as sqrt(z) from the tip (r ~ sqrt(2 a s)),
+  // which costs RK4 its order at the first steps: steps graded towards the tip, ends at
+  // a 2^-k, restore it.
+  if (c.profile.nose == Nose::hemisphere)
+    for (int k = 1; k <= 24; ++k) breaks.push_back(std::ldexp(c.profile.a, -k));
   if (effects.layer_Pa != 0 && effects.layer_thickness_m > 0) {
     const double z1 = effects.layer_thickness_m / sin_theta;
     breaks.push_back(z1);

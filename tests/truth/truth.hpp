@@ -27,7 +27,9 @@
 // Hemisphere nose (radius a = calibre / 2, length a): with the arc angle phi from the axis at
 // the tip, s = a (1 - cos phi), r = a sin phi, r' = cot phi, sin(beta) = cos phi, so
 //     dF = 2 pi a^2 (sin phi cos phi + mu sin^2 phi) sigma_n(v cos phi) dphi,
-// smooth in phi although r' is infinite at the tip; fully embedded in the plain law,
+// smooth in phi although r' is infinite at the tip (the RK4 steps are graded towards the tip,
+// ends at a 2^-k, since the friction load grows as sqrt(z) there); fully embedded in the
+// plain law,
 //     F = pi a^2 [R (1 + mu pi / 2) + B rho v^2 (1 / 2 + mu pi / 8)].
 //
 // The effects (Effects) each change the law by their physical definition: a static strength
