@@ -335,6 +335,15 @@ NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
   for (int i = 0; i <= kIntervals; ++i) nodes.push_back(nose_length_ * i / kIntervals);
   if (profile_.shape == NoseShape::tabulated)
     for (const auto& p : profile_.table) nodes.push_back(p.first);
+  // A hemisphere's friction density 2 pi r mu grows as sqrt(s) from the tip (r ~ sqrt(2 a s)),
+  // which the cubic Hermite on uniform nodes misses in the first intervals (the force was
+  // off by 4e-3 at 10 um and 1e-3 at 0.1 mm on a 20 mm radius, a depth at rest of 2 mm by
+  // 5e-6): nodes graded geometrically towards the tip, ratio 1.1 (Hermite error ~ (0.1)^4
+  // of s^1.5 per interval), down to 1e-7 L.
+  if (profile_.shape == NoseShape::hemisphere) {
+    for (double s = nose_length_ / kIntervals / 1.1; s > 1e-7 * nose_length_; s /= 1.1)
+      nodes.push_back(s);
+  }
   std::sort(nodes.begin(), nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end(),
                           [&](double x, double y) { return y - x < 1e-12 * nose_length_; }),

@@ -267,28 +267,31 @@ TEST(Truth, HemisphereForceFullyEmbeddedHasItsClosedForm) {
 
 TEST(Truth, AgreesWithPenetrationModelAtRest) {
   // Stop velocity 0 (the depth at rest): the truth continues its force past u = 0 (truth.hpp)
-  // and soilpen ends at the root of v. Every nose in the soil of the other tests, and the
-  // small sphere of the drop tests at 0.2-4 m/s vertically and at 60 deg, plain and with an
-  // overburden (k = 40). The truth's step is 1e-5 m here (the drop tests' depths are 2-38
-  // mm; at the default 2e-4 m a 2 mm run has 10 steps and an error of 2e-8); halving it moves
-  // the depth by < 1e-8 relative (measured: 2e-11 at 0.2 m/s).
+  // and soilpen ends at the root of v. Every nose in the soil of the other tests at 10 and 45
+  // m/s, and the small sphere of the drop tests at 0.2-4 m/s, vertically and at 45 or 60 deg,
+  // plain and with an overburden (k = 40). The truth's step is 1e-5 m for the sphere (its
+  // depths are 2-38 mm; at the default 2e-4 m a 2 mm run has 10 steps and an error of 2e-8);
+  // halving the step moves the truth's depth by < 1e-8 relative (measured: 2e-11 on the
+  // sphere at 0.2 m/s).
   TrajectoryOptions rest = rigid_options();
   rest.stop_velocity_mps = 0;
-  truth::Options truth_rest, truth_fine;
+  truth::Options truth_rest;
   truth_rest.stop_velocity_mps = 0;
-  truth_rest.max_step_m = 1e-5;
-  truth_fine.stop_velocity_mps = 0;
-  truth_fine.max_step_m = 5e-6;
   struct Case {
     std::string name;
     truth::Body body;
     truth::Soil soil;
     std::vector<double> velocities;
     std::vector<double> angles;
+    truth::Options options;
   };
   std::vector<Case> cases;
-  for (const NoseCase& n : noses()) cases.push_back({n.name, n.body, {}, {10, 45}, {45, 90}});
-  cases.push_back({"small sphere", small_sphere(), soft_soil(), {0.2, 1, 4}, {60, 90}});
+  for (const NoseCase& n : noses())
+    cases.push_back({n.name, n.body, {}, {10, 45}, {45, 90}, truth_rest});
+  truth::Options sphere_rest = truth_rest;
+  sphere_rest.max_step_m = 1e-5;
+  cases.push_back(
+      {"small sphere", small_sphere(), soft_soil(), {0.2, 1, 4}, {60, 90}, sphere_rest});
   double worst = 0;
   for (const Case& c : cases) {
     for (const double k : {0.0, 40.0}) {
@@ -303,10 +306,12 @@ TEST(Truth, AgreesWithPenetrationModelAtRest) {
         for (const double angle : c.angles) {
           const TrajectoryResult r = model.solve({v, angle}, rest);
           ASSERT_EQ(r.stop_reason, StopReason::at_rest) << c.name;
+          truth::Options fine_options = c.options;
+          fine_options.max_step_m *= 0.5;
           const double t =
-              truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_rest).depth_m;
+              truth::penetrate(c.body, c.soil, effects, v, angle, 0, c.options).depth_m;
           const double fine =
-              truth::penetrate(c.body, c.soil, effects, v, angle, 0, truth_fine).depth_m;
+              truth::penetrate(c.body, c.soil, effects, v, angle, 0, fine_options).depth_m;
           EXPECT_NEAR(t, fine, 1e-8 * fine) << c.name << " " << v << " m/s " << angle << " deg";
           const double rel = std::abs(r.depth_m - t) / t;
           worst = std::max(worst, rel);
