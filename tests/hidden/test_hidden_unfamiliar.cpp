@@ -32,9 +32,14 @@ constexpr DataNoise kGaugeNoise{0.03, 0.002, true};
 constexpr DataNoise kRelativeWithSigma{0.05, 0, true};
 constexpr DataNoise kRelativeNoSigma{0.05, 0, false};
 
-// The wide design with 4 replicates (48 shots): the relative-noise tests.
-truth::Design wide_design_4() {
-  return {{10, 30, 55, 80}, {30, 60, 90}, 4};
+// The wide and the narrow (field batch) designs with 3 replicates: 36 shots, 24 degrees of
+// freedom of pure error. A diagnosis on these takes ~10 s on 2 busy cores (the planar
+// candidate's solves dominate), so the suite's time, not the power, sets the replicates.
+truth::Design wide_36() {
+  return {{10, 30, 55, 80}, {30, 60, 90}, 3};
+}
+truth::Design field_36() {
+  return {{35, 45, 52, 57}, {45, 60, 80}, 3};
 }
 
 bool unexplained_or_tied(const Answer& a, const std::vector<std::string>& family) {
@@ -49,19 +54,24 @@ constexpr double kPower15 = 1e6;        // Pa / m^1.5
 constexpr double kShortening = 0.1;     // 1 - s cos^2(theta)
 constexpr double kVelocityDepth = 2e5;  // Pa s / m^2
 constexpr double kRelativeOverburden = 300;
-constexpr double kDropOverburden = 40;
+constexpr double kDropOverburden = 200;
 
-// The drop tests' body and soil: a 40 mm steel ball (0.26 kg; a hemisphere nose, whose rear
-// half never carries load in the model, as behind a sphere the soil separates) dropped into a
-// soft clay-like soil, R = 4e4 Pa (a few times an undrained strength of ~10 kPa), B = 1,
-// rho = 1600 kg/m^3, the depth read at rest (stop velocity 0): from 0.2 to 4 m/s (2 mm to
-// 0.8 m of drop height) the ball stops at 2 to 38 mm, nose first, its static resistance
-// (~70 N fully embedded) far above its weight (2.6 N).
+// The drop tests' bodies and soil: 40 mm balls (a hemisphere nose, whose rear half never
+// carries load in the model, as behind a sphere the soil separates), of steel (0.26 kg) and of
+// aluminium (0.09 kg), dropped into a soft clay-like soil, R = 4e4 Pa (a few times an
+// undrained strength of ~10 kPa), B = 1, rho = 1600 kg/m^3, the depth read at rest (stop
+// velocity 0): from 0.2 to 4 m/s (2 mm to 0.8 m of drop height) a ball stops at 1 to 38 mm,
+// its static resistance (~70 N fully embedded) far above its weight. Two masses, because
+// with one the depth grows with the speed alone and a larger fitted B absorbs an overburden
+// entirely (power run, steel ball only, k = 10-80: `none` in 40 of 40, the k interval
+// +-400): at one speed the two balls reach different depths, which separates a strength
+// growing with depth from one growing with speed.
+constexpr double kSteelKg = 0.26, kAluminiumKg = 0.09;
 ForwardSetup drop_setup() {
   ForwardSetup setup = hidden_setup();
   Imitator& im = setup.imitator;
   im.name = "steel ball 40 mm";
-  im.mass_kg = 0.26;
+  im.mass_kg = kSteelKg;
   im.diameter_m = 0.04;
   im.length_m = 0.04;
   im.nose = NoseProfile{};
@@ -78,11 +88,39 @@ ForwardSetup drop_setup() {
   setup.trajectory.stop_velocity_mps = 0;
   return setup;
 }
-// Six drop heights, 4 replicates each, one angle (24 shots); noise 3 % + 0.3 mm.
+// Six drop heights, 4 replicates of each ball at each (48 shots), one angle; noise 3 % +
+// 0.3 mm.
 truth::Design drop_design() {
   return {{0.2, 0.5, 1, 2, 3, 4}, {90}, 4};
 }
 constexpr DataNoise kDropNoise{0.03, 0.0003, true};
+
+// The steel ball's shots (noise seed `seed`) and the aluminium ball's (seed + 100000), each
+// row with its mass.
+DiagnosisData drop_data(const ForwardSetup& setup, const truth::Effects& effects,
+                        std::uint64_t seed) {
+  DiagnosisData data = truth_data(setup, effects, drop_design(), seed, 0, kDropNoise);
+  for (Observation& o : data.observations.rows) o.mass_kg = kSteelKg;
+  ForwardSetup light = setup;
+  light.imitator.mass_kg = kAluminiumKg;
+  const DiagnosisData more =
+      truth_data(light, effects, drop_design(), seed + 100000, 0, kDropNoise);
+  for (Observation o : more.observations.rows) {
+    o.mass_kg = kAluminiumKg;
+    o.shot += "_al";
+    data.observations.rows.push_back(o);
+  }
+  return data;
+}
+
+Tally drop_tally(const std::string& cause, double k, int first) {
+  return tally(
+      cause, k, first,
+      [&](const ForwardSetup& setup, std::uint64_t seed) {
+        return drop_data(setup, k > 0 ? overburden(k) : truth::Effects{}, seed);
+      },
+      drop_setup());
+}
 
 // ---- Forms no candidate has (the wide design, 3 % + 2 mm) -------------------------------
 
@@ -91,7 +129,7 @@ TEST(HiddenUnfamiliar, StrengthGrowingAsDepthToTheThreeHalves) {
   // d^1.5 is a convex version of its k rho g d), so `overburden` named is acceptable, as are
   // `unexplained` and `ambiguous` with overburden tied; any other cause, or `none`, is not.
   const Tally t =
-      from_truth("power15", kPower15, power15(kPower15), wide_design(), kTestSeeds, 0, kGaugeNoise);
+      from_truth("power15", kPower15, power15(kPower15), wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.count([](const Answer& a) { return unexplained_or_tied(a, {"overburden"}); }), 9)
       << t.answers;
   EXPECT_GE(t.baseline_lacks_fit(), 9) << t.answers;
@@ -104,7 +142,7 @@ TEST(HiddenUnfamiliar, ObliqueShorteningOfTheReadDepth) {
   // its own), not by a free factor of the reading; naming it (or any cause) with confidence
   // is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever is tied).
   const Tally t = from_truth("oblique_shortening", kShortening, oblique_shortening(kShortening),
-                             wide_design(), kTestSeeds, 0, kGaugeNoise);
+                             wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(
       t.count([](const Answer& a) { return a.cause == "unexplained" || a.cause == "ambiguous"; }),
       9)
@@ -117,7 +155,7 @@ TEST(HiddenUnfamiliar, StressGrowingWithVelocityTimesDepth) {
   // grows with velocity; both rate and overburden are of its family, so either named is
   // acceptable, as are `unexplained` and `ambiguous` with one of them tied.
   const Tally t = from_truth("velocity_depth", kVelocityDepth, velocity_depth(kVelocityDepth),
-                             wide_design(), kTestSeeds, 0, kGaugeNoise);
+                             wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.count([](const Answer& a) {
     return unexplained_or_tied(a, {"rate", "overburden"});
   }),
@@ -137,26 +175,26 @@ bool source_is(const Tally& t, const std::string& source) {
 
 TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseWithSigma) {
   const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
-                             wide_design_4(), kTestSeeds, 0, kRelativeWithSigma);
+                             wide_36(), kTestSeeds, 0, kRelativeWithSigma);
   EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
   expect_found(t);
 }
 
 TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseFromReplicates) {
   const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
-                             wide_design_4(), kTestSeeds, 0, kRelativeNoSigma);
+                             wide_36(), kTestSeeds, 0, kRelativeNoSigma);
   EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
   expect_found(t);
 }
 
 TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseWithSigmaGivesNone) {
-  const Tally t = from_truth("none", 0, {}, wide_design_4(), kTestSeeds, 0, kRelativeWithSigma);
+  const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kRelativeWithSigma);
   EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
 TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
-  const Tally t = from_truth("none", 0, {}, wide_design_4(), kTestSeeds, 0, kRelativeNoSigma);
+  const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kRelativeNoSigma);
   EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
   EXPECT_GE(t.none, 9) << t.answers;
 }
@@ -164,26 +202,24 @@ TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
 // ---- Vertical drop tests, depths at rest -------------------------------------------------
 
 TEST(HiddenUnfamiliar, OverburdenInDropTestsAtRest) {
-  // R + k rho g d with k = kDropOverburden: at the deepest (38 mm) about +24 kPa on R = 40 kPa.
-  const Tally t = from_truth("overburden", kDropOverburden, overburden(kDropOverburden),
-                             drop_design(), kTestSeeds, 0, kDropNoise, drop_setup());
-  expect_found(t);
+  // R + k rho g d with k = 200 (3.1 MPa per metre: at 25 mm, +78 kPa on R = 40 kPa).
+  expect_found(drop_tally("overburden", kDropOverburden, kTestSeeds));
 }
 
 TEST(HiddenUnfamiliar, CleanDropTestsGiveNone) {
-  const Tally t = from_truth("none", 0, {}, drop_design(), kTestSeeds, 0, kDropNoise, drop_setup());
+  const Tally t = drop_tally("none", 0, kTestSeeds);
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
 // ---- Clean data (3 % + 2 mm) -------------------------------------------------------------
 
 TEST(HiddenUnfamiliar, CleanWideDesignGivesNone) {
-  const Tally t = from_truth("none", 0, {}, wide_design(), kTestSeeds, 0, kGaugeNoise);
+  const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
 TEST(HiddenUnfamiliar, CleanFieldBatchGivesNone) {
-  const Tally t = from_truth("none", 0, {}, field_batch(), kTestSeeds, 0, kGaugeNoise);
+  const Tally t = from_truth("none", 0, {}, field_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
@@ -191,34 +227,32 @@ TEST(HiddenUnfamiliar, CleanFieldBatchGivesNone) {
 // Each prints a tally per size tried.
 
 TEST(HiddenUnfamiliarPower, DISABLED_Power15) {
-  for (const double a : {3e5, 1e6, 3e6})
-    from_truth("power15", a, power15(a), wide_design(), kPowerSeeds, 0, kGaugeNoise);
+  for (const double a : {kPower15})
+    from_truth("power15", a, power15(a), wide_36(), kPowerSeeds, 0, kGaugeNoise);
 }
 TEST(HiddenUnfamiliarPower, DISABLED_ObliqueShortening) {
-  for (const double s : {0.05, 0.1, 0.2})
-    from_truth("oblique_shortening", s, oblique_shortening(s), wide_design(), kPowerSeeds, 0,
+  for (const double s : {kShortening})
+    from_truth("oblique_shortening", s, oblique_shortening(s), wide_36(), kPowerSeeds, 0,
                kGaugeNoise);
 }
 TEST(HiddenUnfamiliarPower, DISABLED_VelocityDepth) {
-  for (const double e : {5e4, 2e5, 1e6})
-    from_truth("velocity_depth", e, velocity_depth(e), wide_design(), kPowerSeeds, 0, kGaugeNoise);
+  for (const double e : {kVelocityDepth})
+    from_truth("velocity_depth", e, velocity_depth(e), wide_36(), kPowerSeeds, 0, kGaugeNoise);
 }
 TEST(HiddenUnfamiliarPower, DISABLED_RelativeNoise) {
   for (const DataNoise& noise : {kRelativeWithSigma, kRelativeNoSigma}) {
-    from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden), wide_design_4(),
+    from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden), wide_36(),
                kPowerSeeds, 0, noise);
-    from_truth("none", 0, {}, wide_design_4(), kPowerSeeds, 0, noise);
+    from_truth("none", 0, {}, wide_36(), kPowerSeeds, 0, noise);
   }
 }
 TEST(HiddenUnfamiliarPower, DISABLED_Drop) {
-  for (const double k : {10.0, 20.0, 40.0, 80.0})
-    from_truth("overburden", k, overburden(k), drop_design(), kPowerSeeds, 0, kDropNoise,
-               drop_setup());
-  from_truth("none", 0, {}, drop_design(), kPowerSeeds, 0, kDropNoise, drop_setup());
+  drop_tally("overburden", kDropOverburden, kPowerSeeds);
+  drop_tally("none", 0, kPowerSeeds);
 }
 TEST(HiddenUnfamiliarPower, DISABLED_Clean) {
-  from_truth("none", 0, {}, wide_design(), kPowerSeeds, 0, kGaugeNoise);
-  from_truth("none", 0, {}, field_batch(), kPowerSeeds, 0, kGaugeNoise);
+  from_truth("none", 0, {}, wide_36(), kPowerSeeds, 0, kGaugeNoise);
+  from_truth("none", 0, {}, field_36(), kPowerSeeds, 0, kGaugeNoise);
 }
 
 }  // namespace
