@@ -128,6 +128,10 @@ TEST(HiddenUnfamiliar, StrengthGrowingAsDepthToTheThreeHalves) {
   // R += a d^1.5. Its closest family is overburden (a static strength growing with depth;
   // d^1.5 is a convex version of its k rho g d), so `overburden` named is acceptable, as are
   // `unexplained` and `ambiguous` with overburden tied; any other cause, or `none`, is not.
+  // a = 1e6 Pa/m^1.5 (+1.6e5 Pa at 0.3 m, +7e5 Pa at 0.8 m, on R = 2e5). Measured: power
+  // seeds acceptable 10/10 (overburden 7, unexplained closest overburden 3), baseline lacks
+  // fit 10/10; test seeds acceptable 10/10 (overburden 6, unexplained 4; margin 1), baseline
+  // lacks fit 10/10 (margin 1). 290 s on 2 cores shared with two other runs.
   const Tally t =
       from_truth("power15", kPower15, power15(kPower15), wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.count([](const Answer& a) { return unexplained_or_tied(a, {"overburden"}); }), 9)
@@ -141,6 +145,14 @@ TEST(HiddenUnfamiliar, ObliqueShorteningOfTheReadDepth) {
   // through the body's pitching, by an amount its planar model fixes (it has no constant of
   // its own), not by a free factor of the reading; naming it (or any cause) with confidence
   // is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever is tied).
+  // s = 0.1: 7.5 % shorter at 30 deg, 2.5 % at 60, none at 90. The surface layer is the
+  // candidate that mimics it best (a layer of vertical thickness h is crossed over a longer
+  // path at shallow angles); at s = 0.05 on the 96-shot wide design it fitted within noise
+  // and was named in 3 of the 10 power seeds, an identifiability limit at that size rather
+  // than a form the test should accept. Measured at s = 0.1: power seeds POWER_OBL; test
+  // seeds acceptable 9/10 (on the threshold: seed 7006 names surface_layer, whose chi2 lack
+  // of fit over all 36 residuals has p = 0.055, while the chi2 of its 12 condition means
+  // alone has p = 0.0081), baseline lacks fit 10/10. 344 s on 2 shared cores.
   const Tally t = from_truth("oblique_shortening", kShortening, oblique_shortening(kShortening),
                              wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(
@@ -154,6 +166,10 @@ TEST(HiddenUnfamiliar, StressGrowingWithVelocityTimesDepth) {
   // sigma += e vn d: a rate term whose coefficient grows with depth, or a depth strength that
   // grows with velocity; both rate and overburden are of its family, so either named is
   // acceptable, as are `unexplained` and `ambiguous` with one of them tied.
+  // e = 2e5 Pa s/m^2 (at 55 m/s and 0.3 m, +3.3e6 Pa on the fastest elements). Measured:
+  // power seeds acceptable 10/10 (unexplained closest overburden 8, overburden 2), baseline
+  // lacks fit 10/10; test seeds acceptable 10/10 (unexplained 9, overburden 1; margin 1),
+  // baseline lacks fit 10/10. 291 s on 2 shared cores.
   const Tally t = from_truth("velocity_depth", kVelocityDepth, velocity_depth(kVelocityDepth),
                              wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.count([](const Answer& a) {
@@ -202,11 +218,14 @@ TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
 // ---- Vertical drop tests, depths at rest -------------------------------------------------
 
 TEST(HiddenUnfamiliar, OverburdenInDropTestsAtRest) {
-  // R + k rho g d with k = 200 (3.1 MPa per metre: at 25 mm, +78 kPa on R = 40 kPa).
+  // R + k rho g d with k = 200 (3.1 MPa per metre: at 25 mm, +78 kPa on R = 40 kPa; a
+  // bearing-capacity-like factor, of the order of the k = 300 of the trainer's tests).
+  // Measured: power seeds named 10/10, inside 10/10.
   expect_found(drop_tally("overburden", kDropOverburden, kTestSeeds));
 }
 
 TEST(HiddenUnfamiliar, CleanDropTestsGiveNone) {
+  // Measured: power seeds none 10/10.
   const Tally t = drop_tally("none", 0, kTestSeeds);
   EXPECT_GE(t.none, 9) << t.answers;
 }
@@ -214,6 +233,8 @@ TEST(HiddenUnfamiliar, CleanDropTestsGiveNone) {
 // ---- Clean data (3 % + 2 mm) -------------------------------------------------------------
 
 TEST(HiddenUnfamiliar, CleanWideDesignGivesNone) {
+  // The null of the three tests above. Measured: test seeds none 10/10 (margin 1). 329 s on
+  // 2 shared cores.
   const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.none, 9) << t.answers;
 }
