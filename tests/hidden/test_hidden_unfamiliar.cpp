@@ -51,7 +51,7 @@ bool unexplained_or_tied(const Answer& a, const std::vector<std::string>& family
 
 // The sizes (chosen by the power runs below).
 constexpr double kPower15 = 1e6;        // Pa / m^1.5
-constexpr double kShortening = 0.1;     // 1 - s cos^2(theta)
+constexpr double kShortening = 0.2;     // 1 - s cos^2(theta)
 constexpr double kVelocityDepth = 2e5;  // Pa s / m^2
 constexpr double kRelativeOverburden = 300;
 constexpr double kDropOverburden = 200;
@@ -189,7 +189,11 @@ bool source_is(const Tally& t, const std::string& source) {
   return t.count([&](const Answer& a) { return a.noise_source == source; }) == kSeeds;
 }
 
+// The overburden's k = 300 is the size of HiddenEffect.OverburdenOnTheWideDesign (chosen there
+// at 3 % noise on 96 shots), here at 5 % on 36.
 TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseWithSigma) {
+  // Measured: test seeds named 10/10 (margin 1), inside 9/10 (margin 1). 142 s on 2 shared
+  // cores.
   const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
                              wide_36(), kTestSeeds, 0, kRelativeWithSigma);
   EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
@@ -197,6 +201,8 @@ TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseWithSigma) {
 }
 
 TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseFromReplicates) {
+  // Measured: test seeds named 10/10 (margin 1), inside 9/10 (margin 1), the noise from the
+  // replicates in 10/10. 102 s on 2 shared cores.
   const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
                              wide_36(), kTestSeeds, 0, kRelativeNoSigma);
   EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
@@ -204,12 +210,14 @@ TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseFromReplicates) {
 }
 
 TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseWithSigmaGivesNone) {
+  // Measured: test seeds none 10/10 (margin 1). 127 s on 2 shared cores.
   const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kRelativeWithSigma);
   EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
 TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
+  // Measured: test seeds none 10/10 (margin 1). 318 s on 2 shared cores.
   const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kRelativeNoSigma);
   EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
   EXPECT_GE(t.none, 9) << t.answers;
@@ -220,12 +228,13 @@ TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
 TEST(HiddenUnfamiliar, OverburdenInDropTestsAtRest) {
   // R + k rho g d with k = 200 (3.1 MPa per metre: at 25 mm, +78 kPa on R = 40 kPa; a
   // bearing-capacity-like factor, of the order of the k = 300 of the trainer's tests).
-  // Measured: power seeds named 10/10, inside 10/10.
+  // Measured: power seeds named 10/10, inside 10/10; test seeds named 10/10, inside 10/10
+  // (margins 1 and 2). 236 s on 2 shared cores.
   expect_found(drop_tally("overburden", kDropOverburden, kTestSeeds));
 }
 
 TEST(HiddenUnfamiliar, CleanDropTestsGiveNone) {
-  // Measured: power seeds none 10/10.
+  // Measured: power seeds none 10/10; test seeds none 10/10 (margin 1). 132 s.
   const Tally t = drop_tally("none", 0, kTestSeeds);
   EXPECT_GE(t.none, 9) << t.answers;
 }
@@ -240,6 +249,7 @@ TEST(HiddenUnfamiliar, CleanWideDesignGivesNone) {
 }
 
 TEST(HiddenUnfamiliar, CleanFieldBatchGivesNone) {
+  // Measured: test seeds none 10/10 (margin 1). 352 s on 2 shared cores.
   const Tally t = from_truth("none", 0, {}, field_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.none, 9) << t.answers;
 }
