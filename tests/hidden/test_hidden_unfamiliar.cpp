@@ -13,6 +13,9 @@
 // candidate of the closest physical family; a wrong cause named with confidence - or `none`,
 // when the effect is clearly there - is a failure. Each such test also checks that the effect
 // was detectable: the baseline lacks fit (its lack-of-fit or trend test fails) in >= 9 seeds.
+//
+// Time: each test's is stated at it, measured with two or three such runs sharing 2 busy
+// cores (100-350 s a test; the planar candidate dominates on the multi-angle designs).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -145,14 +148,15 @@ TEST(HiddenUnfamiliar, ObliqueShorteningOfTheReadDepth) {
   // through the body's pitching, by an amount its planar model fixes (it has no constant of
   // its own), not by a free factor of the reading; naming it (or any cause) with confidence
   // is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever is tied).
-  // s = 0.1: 7.5 % shorter at 30 deg, 2.5 % at 60, none at 90. The surface layer is the
+  // s = 0.2: 15 % shorter at 30 deg, 5 % at 60, none at 90. The surface layer is the
   // candidate that mimics it best (a layer of vertical thickness h is crossed over a longer
-  // path at shallow angles); at s = 0.05 on the 96-shot wide design it fitted within noise
-  // and was named in 3 of the 10 power seeds, an identifiability limit at that size rather
-  // than a form the test should accept. Measured at s = 0.1: power seeds POWER_OBL; test
-  // seeds acceptable 9/10 (on the threshold: seed 7006 names surface_layer, whose chi2 lack
-  // of fit over all 36 residuals has p = 0.055, while the chi2 of its 12 condition means
-  // alone has p = 0.0081), baseline lacks fit 10/10. 344 s on 2 shared cores.
+  // path at shallow angles). At s = 0.05 on the 96-shot wide design the layer fitted within
+  // noise and was named in 3 of the 10 power seeds; at s = 0.1 on this design, in 1 of 10
+  // power seeds and 1 of 10 test seeds (7006: the layer's chi2 over all 36 residuals has
+  // p = 0.055, the chi2 of its 12 condition means alone p = 0.0081), both on the threshold.
+  // Measured at s = 0.2: power seeds unexplained 10/10 (closest surface_layer), baseline
+  // lacks fit 10/10; test seeds unexplained 10/10 (margin 1), baseline lacks fit 10/10. 317 s
+  // on 2 shared cores.
   const Tally t = from_truth("oblique_shortening", kShortening, oblique_shortening(kShortening),
                              wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(
