@@ -145,9 +145,10 @@ TEST(HiddenUnfamiliar, StrengthGrowingAsDepthToTheThreeHalves) {
 TEST(HiddenUnfamiliar, ObliqueShorteningOfTheReadDepth) {
   // The read depth x (1 - s cos^2 theta): a multiplicative shortening growing with obliquity
   // that no candidate's physics makes. oblique_rotation also shortens oblique shots, but
-  // through the body's pitching, by an amount its planar model fixes (it has no constant of
-  // its own), not by a free factor of the reading; naming it (or any cause) with confidence
-  // is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever is tied).
+  // through the body's pitching, by what its planar model gives for the body, not by a free
+  // factor of the reading (none at 90 deg, the same fraction at every speed); naming it (or
+  // any cause) with confidence is wrong. Acceptable: `unexplained`, or `ambiguous` (whatever
+  // is tied).
   // s = 0.2: 15 % shorter at 30 deg, 5 % at 60, none at 90. The surface layer is the
   // candidate that mimics it best (a layer of vertical thickness h is crossed over a longer
   // path at shallow angles). At s = 0.05 on the 96-shot wide design the layer fitted within
