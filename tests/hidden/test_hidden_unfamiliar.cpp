@@ -197,8 +197,8 @@ bool source_is(const Tally& t, const std::string& source) {
 // The overburden's k = 300 is the size of HiddenEffect.OverburdenOnTheWideDesign (chosen there
 // at 3 % noise on 96 shots), here at 5 % on 36.
 TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseWithSigma) {
-  // Measured: test seeds named 10/10 (margin 1), inside 9/10 (margin 1). 142 s on 2 shared
-  // cores.
+  // Measured: power seeds named 10/10, inside 10/10; test seeds named 10/10 (margin 1),
+  // inside 9/10 (margin 1). 142 s on 2 shared cores.
   const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
                              wide_36(), kTestSeeds, 0, kRelativeWithSigma);
   EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
@@ -206,8 +206,8 @@ TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseWithSigma) {
 }
 
 TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseFromReplicates) {
-  // Measured: test seeds named 10/10 (margin 1), inside 9/10 (margin 1), the noise from the
-  // replicates in 10/10. 102 s on 2 shared cores.
+  // Measured: power seeds named 10/10, inside 10/10; test seeds named 10/10 (margin 1),
+  // inside 9/10 (margin 1), the noise from the replicates in 10/10. 102 s on 2 shared cores.
   const Tally t = from_truth("overburden", kRelativeOverburden, overburden(kRelativeOverburden),
                              wide_36(), kTestSeeds, 0, kRelativeNoSigma);
   EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
@@ -215,14 +215,16 @@ TEST(HiddenUnfamiliar, OverburdenUnderRelativeNoiseFromReplicates) {
 }
 
 TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseWithSigmaGivesNone) {
-  // Measured: test seeds none 10/10 (margin 1). 127 s on 2 shared cores.
+  // Measured: power seeds none 10/10; test seeds none 10/10 (margin 1). 127 s on 2 shared
+  // cores.
   const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kRelativeWithSigma);
   EXPECT_TRUE(source_is(t, "sigma_m")) << t.answers;
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
 TEST(HiddenUnfamiliar, CleanUnderRelativeNoiseFromReplicatesGivesNone) {
-  // Measured: test seeds none 10/10 (margin 1). 318 s on 2 shared cores.
+  // Measured: power seeds none 10/10; test seeds none 10/10 (margin 1). 318 s on 2 shared
+  // cores.
   const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kRelativeNoSigma);
   EXPECT_TRUE(source_is(t, "replicates")) << t.answers;
   EXPECT_GE(t.none, 9) << t.answers;
@@ -247,14 +249,15 @@ TEST(HiddenUnfamiliar, CleanDropTestsGiveNone) {
 // ---- Clean data (3 % + 2 mm) -------------------------------------------------------------
 
 TEST(HiddenUnfamiliar, CleanWideDesignGivesNone) {
-  // The null of the three tests above. Measured: test seeds none 10/10 (margin 1). 329 s on
-  // 2 shared cores.
+  // The null of the three tests above. Measured: power seeds none 10/10; test seeds none
+  // 10/10 (margin 1). 329 s on 2 shared cores.
   const Tally t = from_truth("none", 0, {}, wide_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.none, 9) << t.answers;
 }
 
 TEST(HiddenUnfamiliar, CleanFieldBatchGivesNone) {
-  // Measured: test seeds none 10/10 (margin 1). 352 s on 2 shared cores.
+  // Measured: power seeds none 10/10; test seeds none 10/10 (margin 1). 352 s on 2 shared
+  // cores.
   const Tally t = from_truth("none", 0, {}, field_36(), kTestSeeds, 0, kGaugeNoise);
   EXPECT_GE(t.none, 9) << t.answers;
 }
