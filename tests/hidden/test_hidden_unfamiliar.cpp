@@ -36,7 +36,7 @@ constexpr DataNoise kRelativeWithSigma{0.05, 0, true};
 constexpr DataNoise kRelativeNoSigma{0.05, 0, false};
 
 // The wide and the narrow (field batch) designs with 3 replicates: 36 shots, 24 degrees of
-// freedom of pure error. A diagnosis on these takes ~10 s on 2 busy cores (the planar
+// freedom of pure error. A diagnosis on these takes 10-30 s on 2 busy cores (the planar
 // candidate's solves dominate), so the suite's time, not the power, sets the replicates.
 truth::Design wide_36() {
   return {{10, 30, 55, 80}, {30, 60, 90}, 3};
