@@ -39,6 +39,8 @@ TEST(HiddenEffect, OverburdenOnTheWideDesign) {
   // k = 300: static strength + 300 rho g d at each element's depth d (+5 MPa per metre).
   // Measured: power seeds named 10/10, inside 10/10; test seeds named 10/10 (margin 1),
   // inside 8/10 (margin 0: on its threshold, though the power seeds covered 10/10).
+  // k = 500 does no better: power seeds named 10/10, inside 10/10; test seeds named 10/10,
+  // inside 8/10.
   expect_found(from_truth("overburden", 300, overburden(300), wide_design(), kTestSeeds));
 }
 
@@ -77,7 +79,8 @@ TEST(HiddenEffect, MoistureCohesionOnTheFieldBatch) {
 
 TEST(HiddenEffect, DatumOffsetOnTheWideDesign) {
   // Depths read 20 mm too deep. Measured: power seeds named 10/10, inside 9/10; test seeds
-  // named 10/10 (margin 1), inside 8/10 (margin 0: on its threshold).
+  // named 10/10 (margin 1), inside 8/10 (margin 0: on its threshold). d = 30 mm does no
+  // better: power seeds named 10/10, inside 9/10; test seeds named 10/10, inside 8/10.
   expect_found(from_truth("datum_offset", 0.02, datum(0.02), wide_design(), kTestSeeds));
 }
 
