@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "hidden_support.hpp"
 #include "soilpen/diagnosis/discrepancy.hpp"
