@@ -171,45 +171,28 @@ void expect_found(const Tally& t) {
 }
 
 truth::Effects overburden(double k) {
-  truth::Effects e;
-  e.overburden_k = k;
-  return e;
+  return {.overburden_k = k};
 }
 truth::Effects rate(double c) {
-  truth::Effects e;
-  e.rate_Pa_s_per_m = c;
-  return e;
+  return {.rate_Pa_s_per_m = c};
 }
 truth::Effects layer(double h, double pa) {
-  truth::Effects e;
-  e.layer_thickness_m = h;
-  e.layer_Pa = pa;
-  return e;
+  return {.layer_thickness_m = h, .layer_Pa = pa};
 }
 truth::Effects moisture(double c) {
-  truth::Effects e;
-  e.moisture_Pa_per_unit = c;
-  return e;
+  return {.moisture_Pa_per_unit = c};
 }
 truth::Effects datum(double m) {
-  truth::Effects e;
-  e.datum_offset_m = m;
-  return e;
+  return {.datum_offset_m = m};
 }
 truth::Effects power15(double a) {
-  truth::Effects e;
-  e.power15_Pa_per_m15 = a;
-  return e;
+  return {.power15_Pa_per_m15 = a};
 }
 truth::Effects oblique_shortening(double s) {
-  truth::Effects e;
-  e.oblique_shortening = s;
-  return e;
+  return {.oblique_shortening = s};
 }
-truth::Effects velocity_depth(double e_size) {
-  truth::Effects e;
-  e.velocity_depth_Pa_s_per_m2 = e_size;
-  return e;
+truth::Effects velocity_depth(double e) {
+  return {.velocity_depth_Pa_s_per_m2 = e};
 }
 
 }  // namespace soilpen::hidden
