@@ -3,12 +3,14 @@
 // law; tests/body/test_cap.cpp shows the same on a hand-made test cap. Energy balance within 1e-6
 // relative; crush within [0, total stroke] (to the crush state's absolute tolerance, 1e-12
 // m); zero crush and energy as the impact speed goes to 0+ (0 itself is not an impact: exit
-// 2, tests/cli/test_cli.cpp); a thicker cap (every zone scaled up) never crushes more.
+// 2, tests/cli/test_cli.cpp); a thicker cap (every zone scaled up) never crushes more; the
+// default cap is intact after a 5 m/s (handling) impact.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -75,6 +77,39 @@ TEST(ShippedCaps, NoCrushAsTheImpactSpeedGoesToZero) {
     EXPECT_GT(r.cap->crush_m, 0) << file << " just above the onset, " << 1.01 * v_star << " m/s";
     std::printf("%s: crush onset at %.3f m/s\n", file.c_str(), v_star);
   }
+}
+
+// Handling safety: the default cap (trainer.toml) is intact after a 5 m/s impact (a drop of
+// v^2/(2 g) = 1.27 m) into the default soil, at 90 and at 45 deg. Why it is not a knife
+// edge: the massless face meets its highest force at the impact speed (sigma_n rises with
+// speed and the body only slows), A_f sigma_n(5 m/s) = 2.19 kN, 0.62 of zone 1's static
+// resistance (1 + mu_bc) P_1 = 3.53 kN; zone 1 starts to crush only from v* = 7.72 m/s (a
+// 3.0 m drop). The test asks v* >= 6 m/s (1.2 x the handling speed, 1.8 m), so a cap that
+// passes does so with a margin, and then zero crush and zero cap energy exactly (no zone
+// ever reaches its load), and the face's peak equal to the closed form A_f sigma_n(5) to
+// 1e-9. The S2-S6 cap (trainer_cap_s2s6.toml) fails this: it crushes 1.18 mm and takes
+// 1.35 J at 5 m/s (its first zone yields from 2.45 m/s).
+TEST(ShippedCaps, DefaultCapIsIntactAfterAFiveMetrePerSecondImpact) {
+  const Imitator imitator = shipped("trainer.toml");
+  const ResistanceLaw& law = test::derived_sand_law();
+  const double v_star = test::crush_onset_speed(*imitator.cap, law, 0);
+  EXPECT_GE(v_star, 6.0);
+  const double v = 5.0;
+  const double d = imitator.cap->face_diameter_m;
+  const double face_peak = 0.25 * std::numbers::pi * d * d * law.normal_stress(v);
+  EXPECT_LT(face_peak, CapCrushLaw(*imitator.cap).static_resistance_zone(0));
+  const PenetrationModel model(imitator, law);
+  for (double angle : {90.0, 45.0}) {
+    const TrajectoryResult r = model.solve({v, angle});
+    ASSERT_TRUE(r.cap.has_value());
+    EXPECT_EQ(r.cap->crush_m, 0) << angle << " deg";
+    EXPECT_EQ(r.cap->energy_J, 0) << angle << " deg";
+    EXPECT_FALSE(r.cap->initiated) << angle << " deg";
+    EXPECT_NEAR(r.cap->peak_face_force_N, face_peak, 1e-9 * face_peak) << angle << " deg";
+  }
+  std::printf("trainer.toml at 5 m/s: face %.4g kN, zone 1 load %.4g kN, onset %.3f m/s\n",
+              face_peak * 1e-3, CapCrushLaw(*imitator.cap).static_resistance_zone(0) * 1e-3,
+              v_star);
 }
 
 TEST(ShippedCaps, AThickerCapNeverCrushesMore) {
