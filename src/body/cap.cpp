@@ -6,8 +6,26 @@
 
 namespace soilpen {
 
+const char* to_string(InitiationCriterion criterion) {
+  return criterion == InitiationCriterion::stud_contact ? "stud_contact" : "cap_energy";
+}
+
+bool parse_criterion(std::string_view name, InitiationCriterion& out) {
+  for (InitiationCriterion c : {InitiationCriterion::cap_energy, InitiationCriterion::stud_contact})
+    if (name == to_string(c)) {
+      out = c;
+      return true;
+    }
+  return false;
+}
+
 double CapSpec::total_stroke_m() const {
   return zones[0].stroke_m + zones[1].stroke_m + zones[2].stroke_m;
+}
+
+double CapSpec::stud_travel_m() const {
+  if (criterion == InitiationCriterion::stud_contact) return stud.gap_m;
+  return stud_travel_threshold_m > 0 ? stud_travel_threshold_m : total_stroke_m();
 }
 
 const char* CapSpec::invalid_reason() const {
@@ -36,6 +54,14 @@ const char* CapSpec::invalid_reason() const {
   if (!(std::isfinite(stud_travel_threshold_m) && stud_travel_threshold_m >= 0 &&
         stud_travel_threshold_m <= total_stroke_m()))
     return "stud travel threshold must be in [0, total stroke]";
+  if (criterion == InitiationCriterion::stud_contact) {
+    if (stud_travel_threshold_m != 0)
+      return "stud travel threshold belongs to criterion cap_energy (stud_contact: the gap)";
+    if (!finite_positive(stud.stud_mass_kg)) return "stud mass must be > 0";
+    if (!(finite_positive(stud.gap_m) && stud.gap_m <= total_stroke_m()))
+      return "stud gap must be > 0 and at most the total stroke";
+    if (!finite_positive(stud.capsule_threshold_J)) return "capsule threshold must be > 0";
+  }
   return nullptr;
 }
 

@@ -114,6 +114,39 @@ std::array<double, 3> read_zone_array(const TableReader& cap, std::string_view n
   return {v[0], v[1], v[2]};
 }
 
+/// The [cap] table's criterion (cap.hpp): "cap_energy" (default) or "stud_contact", which
+/// needs stud_mass_g, stud_gap_mm (at most the total stroke) and capsule_threshold_J. The stud
+/// keys are checked whenever present; stud_travel_threshold_mm belongs to cap_energy.
+void read_criterion(const TableReader& cap, CapSpec& spec, double total_stroke_mm) {
+  const char* names = "one of \"cap_energy\", \"stud_contact\"";
+  if (const toml::node* node = cap.find("criterion")) {
+    const auto* name = node->as_string();
+    if (name == nullptr)
+      cap.fail(line_of(*node), "criterion", fmt::format("{}, got {}", names, type_name(*node)));
+    if (!parse_criterion(name->get(), spec.criterion))
+      cap.fail(line_of(*node), "criterion", fmt::format("{}, got '{}'", names, name->get()));
+  }
+  const bool stud = spec.criterion == InitiationCriterion::stud_contact;
+  const auto read = [&](std::string_view key, const std::string& expected, auto ok, double scale) {
+    const std::string what = expected + (stud ? "" : " (used with criterion = \"stud_contact\")");
+    return stud ? cap.number(key, what + " for criterion = \"stud_contact\"", ok, scale)
+                : cap.optional_number(key, what, ok, 0.0, scale);
+  };
+  spec.stud.stud_mass_kg = read("stud_mass_g", "a finite stud mass > 0 in g", positive, 1e-3);
+  spec.stud.gap_m = read(
+      "stud_gap_mm",
+      fmt::format("a finite stud-capsule gap > 0 in mm, <= the total stroke {:g} mm",
+                  total_stroke_mm),
+      [total_stroke_mm](double v) { return v > 0 && v <= total_stroke_mm * (1 + 1e-12); }, kMm);
+  spec.stud.gap_m = std::min(spec.stud.gap_m, spec.total_stroke_m());
+  spec.stud.capsule_threshold_J =
+      read("capsule_threshold_J", "a finite capsule initiation energy > 0 in J", positive, 1.0);
+  if (stud && spec.stud_travel_threshold_m != 0) {
+    cap.fail(line_of(*cap.find("stud_travel_threshold_mm")), "stud_travel_threshold_mm",
+             "0 or absent with criterion = \"stud_contact\" (its stud travel is stud_gap_mm)");
+  }
+}
+
 /// The [cap] table: the detonator cap's geometry, material and initiation criterion (see
 /// include/soilpen/body/cap.hpp and data/imitators/README.md). Lengths in mm, stresses in MPa.
 CapSpec read_cap(const TableReader& cap, double body_diameter_mm) {
@@ -121,7 +154,8 @@ CapSpec read_cap(const TableReader& cap, double body_diameter_mm) {
       {"face_diameter_mm", "zone_thickness_mm", "zone_diameter_mm", "zone_stroke_mm",
        "cut_depth_mm", "collapse_coefficient", "yield_stress_MPa", "tangent_modulus_MPa",
        "youngs_modulus_MPa", "representative_plastic_strain", "cowper_symonds_D_per_s",
-       "cowper_symonds_q", "friction_body_cap", "energy_threshold_J", "stud_travel_threshold_mm"});
+       "cowper_symonds_q", "friction_body_cap", "energy_threshold_J", "stud_travel_threshold_mm",
+       "criterion", "stud_mass_g", "stud_gap_mm", "capsule_threshold_J"});
   const auto within_body = [body_diameter_mm](double v) { return v > 0 && v <= body_diameter_mm; };
   const std::string within_body_text = fmt::format(
       "a finite number > 0 in mm, <= the body diameter diameter_mm = {}", body_diameter_mm);
@@ -177,6 +211,7 @@ CapSpec read_cap(const TableReader& cap, double body_diameter_mm) {
       [total_stroke_mm](double v) { return v >= 0 && v <= total_stroke_mm * (1 + 1e-12); }, 0.0);
   // Equal to the total stroke (to rounding) must stay within it after the conversion to m.
   spec.stud_travel_threshold_m = std::min(stud_mm * kMm, spec.total_stroke_m());
+  read_criterion(cap, spec, total_stroke_mm);
 
   if (const char* why = spec.invalid_reason()) {
     throw InputError(cap.file(), cap.line(), "cap", fmt::format("a valid [cap] table ({})", why));

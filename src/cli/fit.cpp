@@ -72,7 +72,7 @@ json cap_json(const CapSpec& cap) {
     diameter.push_back(in_file_units(zone.diameter_m, mm));
     stroke.push_back(in_file_units(zone.stroke_m, mm));
   }
-  return json{
+  json j{
       {"face_diameter_mm", in_file_units(cap.face_diameter_m, mm)},
       {"zone_thickness_mm", std::move(thickness)},
       {"zone_diameter_mm", std::move(diameter)},
@@ -89,6 +89,14 @@ json cap_json(const CapSpec& cap) {
       {"energy_threshold_J", cap.energy_threshold_J},
       {"stud_travel_threshold_mm", in_file_units(cap.stud_travel_threshold_m, mm)},
   };
+  // The stud-capsule criterion's keys only where it is used (the default's record unchanged).
+  if (cap.criterion == InitiationCriterion::stud_contact) {
+    j["criterion"] = to_string(cap.criterion);
+    j["stud_mass_g"] = in_file_units(cap.stud.stud_mass_kg, 1e-3);
+    j["stud_gap_mm"] = in_file_units(cap.stud.gap_m, mm);
+    j["capsule_threshold_J"] = cap.stud.capsule_threshold_J;
+  }
+  return j;
 }
 
 /// The record's "cap" object as a [cap] table that can replace the one in trainer.toml.
@@ -105,6 +113,8 @@ std::string cap_toml(const json& cap, const std::string& record_file, const std:
       std::vector<std::string> items;
       for (const auto& item : value) items.push_back(toml_float(item.get<double>()));
       text = fmt::format("[{}]", fmt::join(items, ", "));
+    } else if (value.is_string()) {
+      text = value.dump();  // a JSON string is a TOML basic string
     } else {
       text = toml_float(value.get<double>());
     }
@@ -258,9 +268,15 @@ void print_text(std::ostream& out, const json& record, const Soil& soil, const I
     out << fmt::format("  {:<22}  {:>12.6g}  {:>10.4g}  {:>10.4g}\n", cal.free_names[i],
                        cal.free_values[i], cal.lower[i], cal.upper[i]);
   }
-  out << fmt::format(
-      "energy threshold  {:.6g} J (the cap energy at 35 m/s: S5's \"on the limit\")\n",
-      cal.cap.energy_threshold_J);
+  if (cal.cap.criterion == InitiationCriterion::stud_contact)
+    out << fmt::format(
+        "capsule threshold  {:.6g} J (the stud's contact energy at 35 m/s: S5's \"on the "
+        "limit\")\n",
+        cal.cap.stud.capsule_threshold_J);
+  else
+    out << fmt::format(
+        "energy threshold  {:.6g} J (the cap energy at 35 m/s: S5's \"on the limit\")\n",
+        cal.cap.energy_threshold_J);
 
   print_checks(out, cal.checks, record["study_conditions"]["angle_deg"].get<double>());
 

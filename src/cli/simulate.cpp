@@ -104,6 +104,10 @@ void print_cap_text(std::ostream& out, const TrajectoryResult& r, const std::str
   b.row("stud displacement", num(c.stud_displacement_m * 1e3, "mm"));
   b.row("stud velocity", num(c.stud_velocity_mps, "m/s"));
   b.row("peak face force", num(c.peak_face_force_N * 1e-3, "kN"));
+  b.row("criterion", c.criterion == InitiationCriterion::stud_contact
+                         ? "stud_contact (1/2 m_stud v_contact^2 >= threshold)"
+                         : "cap_energy (cap energy >= threshold)");
+  b.row("stud reached capsule", c.stud_reached_capsule ? "yes" : "no");
   b.row("criterion energy", num(c.criterion_energy_J, "J"));
   b.row("energy threshold", num(c.energy_threshold_J, "J"));
   b.row("margin", num(c.margin_J, "J"));

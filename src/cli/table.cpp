@@ -82,10 +82,14 @@ json row_json(const TableRow& row) {
     r["cap_energy_J"] = row.penetration.cap->energy_J;
     r["margin_J"] = row.penetration.cap->margin_J;
     r["initiated"] = row.penetration.cap->initiated;
+    r["criterion"] = to_string(row.penetration.cap->criterion);
+    r["criterion_energy_J"] = row.penetration.cap->criterion_energy_J;
   } else {
     r["cap_energy_J"] = nullptr;
     r["margin_J"] = nullptr;
     r["initiated"] = nullptr;
+    r["criterion"] = nullptr;
+    r["criterion_energy_J"] = nullptr;
   }
   for (const auto& [key, value] : r.items())
     if (value.is_number_float() && !std::isfinite(value.get<double>()))
@@ -103,8 +107,8 @@ std::string cell(const json& r, const std::string& key) {
   if (key == "peak_force_filtered_N") return fmt::format("{:.2f}", x / 1000);
   if (key == "depth_m" || key == "path_m" || key == "flight_time_s" || key == "young_path_m")
     return fmt::format("{:.4f}", x);
-  if (key == "cap_energy_J" || key == "margin_J" || key == "p_initiation" ||
-      key == "young_nose_coefficient")
+  if (key == "cap_energy_J" || key == "criterion_energy_J" || key == "margin_J" ||
+      key == "p_initiation" || key == "young_nose_coefficient")
     return fmt::format("{:.3f}", x);
   return fmt::format("{:.2f}", x);
 }
@@ -170,6 +174,12 @@ void run_table(const TableArgs& args, std::ostream& out) {
 
   const YoungComparison young(args.young, imitator);
   std::vector<Column> columns = kColumns;
+  // With the stud-capsule criterion the quantity compared with the threshold is not the cap
+  // energy: a column for it beside the margin (under cap_energy it would repeat "cap E J").
+  if (args.use_cap && imitator.cap && imitator.cap->criterion == InitiationCriterion::stud_contact)
+    columns.insert(std::find_if(columns.begin(), columns.end(),
+                                [](const Column& c) { return std::string(c.key) == "margin_J"; }),
+                   Column{"stud E J", "criterion_energy_J"});
   if (args.young.enabled())
     columns.insert(columns.end(), kYoungColumns.begin(), kYoungColumns.end());
 

@@ -83,7 +83,7 @@ StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw&
     worst_peak_ratio = std::max(worst_peak_ratio, peak_ratio);
     s3 += std::max(0.0, peak_ratio - 0.1) / 0.1;
   }
-  const double threshold = imitator.cap->energy_threshold_J;
+  const double threshold = imitator.cap->initiation_threshold_J();
   const auto [min_crush, max_crush] = std::minmax_element(out.crush_m.begin(), out.crush_m.end());
   const double spread = *max_crush > 0 ? (*max_crush - *min_crush) / *max_crush : 1.0;
   const double depth_spread = (out.depth_m[3] - out.depth_m[0]) / out.depth_m[0];
@@ -170,13 +170,23 @@ struct CalibrationProblem {
       spec.zones[i].diameter_m = spec.face_diameter_m;
     }
     spec.stud_travel_threshold_m = std::min(spec.stud_travel_threshold_m, spec.total_stroke_m());
+    spec.stud.gap_m = std::min(spec.stud.gap_m, spec.total_stroke_m());
     return spec;
   }
 
-  // The threshold is put where S5 wants it at 35 m/s: the cap energy there.
+  // The threshold is put where S5 wants it at 35 m/s: the cap energy there (cap_energy), or
+  // the stud's contact energy there (stud_contact; the file's threshold when the stud does
+  // not reach the capsule at 35 m/s, since a threshold of 0 would initiate on no contact).
   Imitator imitator_for(const std::vector<double>& x) const {
     Imitator imitator = *base;
     imitator.cap = spec_for(x);
+    if (imitator.cap->criterion == InitiationCriterion::stud_contact) {
+      const TrajectoryResult r =
+          PenetrationModel(imitator, *law).solve({35, options->checks.angle_deg});
+      if (r.cap->criterion_energy_J > 0)
+        imitator.cap->stud.capsule_threshold_J = r.cap->criterion_energy_J;
+      return imitator;
+    }
     imitator.cap->energy_threshold_J = 0;
     const TrajectoryResult r =
         PenetrationModel(imitator, *law).solve({35, options->checks.angle_deg});

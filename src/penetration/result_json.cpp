@@ -51,6 +51,8 @@ nlohmann::ordered_json simulate_record(const TrajectoryResult& r, const Trajecto
   record["energy_threshold_J"] = c.energy_threshold_J;
   record["margin_J"] = c.margin_J;
   record["initiated"] = c.initiated;
+  record["criterion"] = to_string(c.criterion);
+  record["stud_reached_capsule"] = c.stud_reached_capsule;
   return record;
 }
 

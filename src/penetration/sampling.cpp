@@ -105,8 +105,18 @@ void TrajectorySolve::assemble() {
   cap_result_.energy_fraction = energy / result.impact_energy_J;
   cap_result_.crush_m = cap_crush;
   cap_result_.stud_displacement_m = cap_crush;
+  cap_result_.criterion = spec.criterion;
+  cap_result_.energy_threshold_J = spec.initiation_threshold_J();
+  if (spec.criterion == InitiationCriterion::stud_contact) {
+    // The stud's energy at the capsule: 1/2 m_s v_contact^2 when it got there, else none.
+    cap_result_.criterion_energy_J = cap_result_.stud_reached_capsule
+                                         ? spec.stud.contact_energy_J(cap_result_.stud_velocity_mps)
+                                         : 0.0;
+    cap_result_.margin_J = cap_result_.criterion_energy_J - cap_result_.energy_threshold_J;
+    cap_result_.initiated = cap_result_.stud_reached_capsule && cap_result_.margin_J >= 0;
+    return;
+  }
   cap_result_.criterion_energy_J = energy;
-  cap_result_.energy_threshold_J = spec.energy_threshold_J;
   cap_result_.margin_J = cap_result_.criterion_energy_J - cap_result_.energy_threshold_J;
   cap_result_.initiated = cap_result_.margin_J >= 0 && (spec.stud_travel_threshold_m == 0 ||
                                                         cap_crush >= spec.stud_travel_threshold_m);

@@ -15,8 +15,7 @@ CapCoupling::CapCoupling(const CapSpec& spec, const NoseGeometry& nose)
       face_station(nose.station_at_radius(0.5 * spec.face_diameter_m)),
       body_disc_area(face_station == 0 ? std::max(0.0, nose.tip_disc_area_m2() - face_area) : 0.0),
       stroke(spec.total_stroke_m()),
-      stud_travel(spec.stud_travel_threshold_m > 0 ? spec.stud_travel_threshold_m
-                                                   : spec.total_stroke_m()) {
+      stud_travel(spec.stud_travel_m()) {
   nose.load_moments(face_station, face_station_moments);
 }
 

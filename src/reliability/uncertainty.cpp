@@ -502,7 +502,8 @@ CapLimitState::CapLimitState(const UncertaintySpec& spec, const Imitator& imitat
   nominal_[InputName::cap_yield_stress_MPa] = cap.yield_stress_Pa * 1e-6;
   nominal_[InputName::zone_thickness_scale] = 1;
   nominal_[InputName::cut_depth_mm] = cap.cut_depth_m * 1e3;
-  nominal_[InputName::energy_threshold_J] = cap.energy_threshold_J;
+  // The threshold of the imitator's criterion (the capsule's with stud_contact).
+  nominal_[InputName::energy_threshold_J] = cap.initiation_threshold_J();
 }
 
 PhysicalInputs CapLimitState::physical(std::span<const double> u) const {
@@ -547,7 +548,9 @@ double CapLimitState::margin(const PhysicalInputs& x) const {
   cap.yield_stress_Pa = x[InputName::cap_yield_stress_MPa] * 1e6;
   for (CapZone& z : cap.zones) z.thickness_m *= x[InputName::zone_thickness_scale];
   cap.cut_depth_m = x[InputName::cut_depth_mm] * 1e-3;
-  cap.energy_threshold_J = x[InputName::energy_threshold_J];
+  (cap.criterion == InitiationCriterion::stud_contact ? cap.stud.capsule_threshold_J
+                                                      : cap.energy_threshold_J) =
+      x[InputName::energy_threshold_J];
   if (const char* why = cap.invalid_reason())
     throw NumericalError(std::string("limit state: sampled cap is not physical (") + why + ")");
   if (!law.valid()) throw NumericalError("limit state: sampled resistance law is not physical");

@@ -762,6 +762,102 @@ TEST_F(IoTest, CapStudThresholdBeyondStroke) {
                       "key 'cap.stud_travel_threshold_mm'", "total stroke 1.8"});
 }
 
+// The stud-capsule criterion (include/soilpen/body/cap.hpp): criterion = "stud_contact" with
+// its three keys (mass in g, gap in mm, threshold in J); "cap_energy" and an absent criterion
+// are the default; the stud keys are checked wherever they appear.
+std::string stud_contact_cap(const std::string& mass = "2.0", const std::string& gap = "1.2",
+                             const std::string& threshold = "0.01") {
+  return replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0",
+                 "criterion = \"stud_contact\"\nstud_mass_g = " + mass + "\nstud_gap_mm = " + gap +
+                     "\ncapsule_threshold_J = " + threshold);
+}
+
+TEST_F(IoTest, CapStudContactCriterionReadInSI) {
+  const soilpen::Imitator im = soilpen::read_imitator(write("im.toml", stud_contact_cap()));
+  ASSERT_TRUE(im.cap.has_value());
+  EXPECT_EQ(im.cap->criterion, soilpen::InitiationCriterion::stud_contact);
+  EXPECT_DOUBLE_EQ(im.cap->stud.stud_mass_kg, 2e-3);
+  EXPECT_DOUBLE_EQ(im.cap->stud.gap_m, 1.2e-3);
+  EXPECT_DOUBLE_EQ(im.cap->stud.capsule_threshold_J, 0.01);
+  EXPECT_DOUBLE_EQ(im.cap->stud_travel_m(), 1.2e-3);
+  EXPECT_DOUBLE_EQ(im.cap->initiation_threshold_J(), 0.01);
+  EXPECT_TRUE(im.cap->valid());
+  // A gap equal to the total stroke (1.8 mm) is allowed and stays within it in SI.
+  const soilpen::Imitator full =
+      soilpen::read_imitator(write("f.toml", stud_contact_cap("2", "1.8")));
+  EXPECT_LE(full.cap->stud.gap_m, full.cap->total_stroke_m());
+  EXPECT_TRUE(full.cap->valid());
+
+  const soilpen::Imitator plain = soilpen::read_imitator(write("p.toml", slurp(kCapFixtureToml)));
+  EXPECT_EQ(plain.cap->criterion, soilpen::InitiationCriterion::cap_energy);
+  EXPECT_DOUBLE_EQ(plain.cap->initiation_threshold_J(), plain.cap->energy_threshold_J);
+  const std::string named = replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0",
+                                    "criterion = \"cap_energy\"");
+  EXPECT_EQ(soilpen::read_imitator(write("n.toml", named)).cap->criterion,
+            soilpen::InitiationCriterion::cap_energy);
+}
+
+TEST_F(IoTest, CapStudGapLargerThanTheStroke) {
+  const std::string text = stud_contact_cap("2.0", "2.5");
+  const fs::path file = write("im.toml", text);
+  expect_input_error([&] { soilpen::read_imitator(file); },
+                     {at_line(file, line_of(text, "stud_gap_mm = 2.5")), "key 'cap.stud_gap_mm'",
+                      "total stroke 1.8 mm", "got 2.5"});
+}
+
+TEST_F(IoTest, CapNegativeStudMass) {
+  const std::string text = stud_contact_cap("-1.0");
+  const fs::path file = write("im.toml", text);
+  expect_input_error([&] { soilpen::read_imitator(file); },
+                     {at_line(file, line_of(text, "stud_mass_g = -1.0")), "key 'cap.stud_mass_g'",
+                      "> 0 in g", "got -1"});
+  // Checked also when the criterion is the default one.
+  const std::string unused =
+      replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0", "stud_mass_g = -1.0");
+  const fs::path file2 = write("unused.toml", unused);
+  expect_input_error([&] { soilpen::read_imitator(file2); },
+                     {at_line(file2, line_of(unused, "stud_mass_g = -1.0")),
+                      "key 'cap.stud_mass_g'", "> 0 in g", "stud_contact"});
+}
+
+TEST_F(IoTest, CapNonPositiveCapsuleThreshold) {
+  for (const std::string value : {"0.0", "-0.5"}) {
+    const std::string text = stud_contact_cap("2.0", "1.2", value);
+    const fs::path file = write("im.toml", text);
+    expect_input_error([&] { soilpen::read_imitator(file); },
+                       {at_line(file, line_of(text, "capsule_threshold_J = " + value)),
+                        "key 'cap.capsule_threshold_J'", "> 0 in J"});
+  }
+}
+
+TEST_F(IoTest, CapUnknownCriterion) {
+  const std::string text =
+      replace(stud_contact_cap(), "criterion = \"stud_contact\"", "criterion = \"stud_energy\"");
+  const fs::path file = write("im.toml", text);
+  expect_input_error([&] { soilpen::read_imitator(file); },
+                     {at_line(file, line_of(text, "criterion = ")), "key 'cap.criterion'",
+                      "\"cap_energy\", \"stud_contact\"", "got 'stud_energy'"});
+  const std::string number =
+      replace(stud_contact_cap(), "criterion = \"stud_contact\"", "criterion = 2");
+  const fs::path file2 = write("n.toml", number);
+  expect_input_error(
+      [&] { soilpen::read_imitator(file2); },
+      {at_line(file2, line_of(number, "criterion = 2")), "key 'cap.criterion'", "an integer"});
+}
+
+TEST_F(IoTest, CapStudContactNeedsItsKeys) {
+  const std::string text = replace(stud_contact_cap(), "stud_gap_mm = 1.2\n", "");
+  const fs::path file = write("im.toml", text);
+  expect_input_error([&] { soilpen::read_imitator(file); },
+                     {"key 'cap.stud_gap_mm'", "stud_contact", "missing"});
+  const std::string both = replace(stud_contact_cap(), "criterion = \"stud_contact\"",
+                                   "criterion = \"stud_contact\"\nstud_travel_threshold_mm = 0.5");
+  const fs::path file2 = write("both.toml", both);
+  expect_input_error([&] { soilpen::read_imitator(file2); },
+                     {at_line(file2, line_of(both, "stud_travel_threshold_mm = 0.5")),
+                      "key 'cap.stud_travel_threshold_mm'", "stud_gap_mm"});
+}
+
 TEST_F(IoTest, CapFrictionOutOfRange) {
   const std::string text =
       replace(slurp(kCapFixtureToml), "friction_body_cap = 0.15", "friction_body_cap = 1.0");

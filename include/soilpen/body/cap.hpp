@@ -37,12 +37,22 @@
 // static load of the current zone the cap does not crush and transmits A_f sigma_n(v). This
 // keeps the ODE non-stiff (no face mass, no contact stiffness).
 //
-// Criterion (the study's proposal): initiation when the energy dissipated in the cap-soil
-// interaction, E_cap = int (1 + mu_bc) P d(delta), reaches energy_threshold_J; optionally
-// also the stud (which follows the crush) travels at least stud_travel_threshold_m.
+// Criterion, one of two (InitiationCriterion):
+//  - cap_energy (the default; the study's proposal): initiation when the energy dissipated
+//    in the cap-soil interaction, E_cap = int (1 + mu_bc) P d(delta), reaches
+//    energy_threshold_J; optionally also the stud (which follows the crush) travels at least
+//    stud_travel_threshold_m.
+//  - stud_contact (the study names the stud's contact with the detonator's capsule as what
+//    initiates): the stud, a rigid mass m_s carried by the crushing wall, closes a gap g to
+//    the capsule; when the crush reaches g it strikes the capsule at the crush rate
+//    v_contact and delivers E_contact = 1/2 m_s v_contact^2 (StudContact); initiation when
+//    E_contact reaches capsule_threshold_J. No contact (crush < g): no initiation. The stud
+//    rides with the massless face, so its mass does not enter the trajectory; its energy is
+//    an impact energy on the capsule, not part of the body's energy balance.
 #pragma once
 
 #include <array>
+#include <string_view>
 
 #include "soilpen/soil/resistance_law.hpp"
 
@@ -52,6 +62,24 @@ struct CapZone {
   double thickness_m = 0.8e-3;
   double diameter_m = 0.030;
   double stroke_m = 0.6e-3;
+};
+
+enum class InitiationCriterion { cap_energy, stud_contact };
+/// "cap_energy" | "stud_contact" (the [cap] key criterion and the JSON key of the results).
+const char* to_string(InitiationCriterion criterion);
+/// The criterion named `name`; false when the name is none of them.
+bool parse_criterion(std::string_view name, InitiationCriterion& out);
+
+/// The stud-capsule criterion: a stud of mass stud_mass_kg closes gap_m to the capsule as the
+/// cap crushes, and initiates it when 1/2 m_s v_contact^2 reaches capsule_threshold_J.
+struct StudContact {
+  double stud_mass_kg = 0;
+  double gap_m = 0;
+  double capsule_threshold_J = 0;
+  /// E_contact = 1/2 m_s v_contact^2 at contact speed v_contact (the crush rate at crush g).
+  double contact_energy_J(double contact_speed_mps) const {
+    return 0.5 * stud_mass_kg * contact_speed_mps * contact_speed_mps;
+  }
 };
 
 struct CapSpec {
@@ -68,8 +96,18 @@ struct CapSpec {
   double friction_body_cap = 0.15;
   double energy_threshold_J = 5.0;
   double stud_travel_threshold_m = 0;  ///< 0: energy criterion only
+  InitiationCriterion criterion = InitiationCriterion::cap_energy;
+  StudContact stud{};  ///< used with criterion stud_contact only
 
   double total_stroke_m() const;
+  /// The threshold of the criterion in use: energy_threshold_J or stud.capsule_threshold_J.
+  double initiation_threshold_J() const {
+    return criterion == InitiationCriterion::stud_contact ? stud.capsule_threshold_J
+                                                          : energy_threshold_J;
+  }
+  /// The crush at which the stud meets the capsule: the gap (stud_contact), else the stud
+  /// travel threshold, else the total stroke.
+  double stud_travel_m() const;
   /// nullptr when valid, else what is wrong (for error messages).
   const char* invalid_reason() const;
   bool valid() const { return invalid_reason() == nullptr; }

@@ -111,10 +111,13 @@ struct CapResult {
   double peak_face_force_N = 0;
   double peak_face_force_time_s = 0;
   double peak_face_force_path_m = 0;
-  double criterion_energy_J = 0;  ///< the quantity compared with the threshold (E_cap)
-  double energy_threshold_J = 0;
-  double margin_J = 0;  ///< criterion - threshold
+  /// The quantity compared with the threshold: E_cap (cap_energy) or the stud's contact
+  /// energy 1/2 m_s v_contact^2 (stud_contact, 0 without contact).
+  double criterion_energy_J = 0;
+  double energy_threshold_J = 0;  ///< the criterion's threshold (CapSpec::initiation_threshold_J)
+  double margin_J = 0;            ///< criterion - threshold
   bool initiated = false;
+  InitiationCriterion criterion = InitiationCriterion::cap_energy;
 };
 
 struct TrajectoryResult {
