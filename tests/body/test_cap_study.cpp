@@ -1,8 +1,10 @@
-// The study's results S1-S6 (docs/validation.md, the source study) as regression tests with the default soil
-// and imitator, whose [cap] holds the calibration of fits/cap_trainer.json (`soilpen fit
-// cap`; `soilpen fit cap --check` prints S1-S6 for any imitator). S3, S4 and S5 are met.
-// S1, S2 and S6 are NOT met by the default: their tests are disabled rather than loosened.
-// Measured with `soilpen fit cap --check` (default soil, 80 deg), and why:
+// The study's results S1-S6 (docs/validation.md, the source study) as regression tests with the
+// default soil and imitator, whose [cap] holds the calibration of fits/cap_trainer.json (`soilpen
+// fit cap`; `soilpen fit cap --check` prints S1-S6 for any imitator). S3, S4 and S5 are met. S1, S2
+// and S6 are NOT met by the default: their tests are disabled rather than loosened (S6 holds
+// for the default cap under the stud-capsule criterion with assumed stud values: the test
+// S6_UnderStudContactDeeperCutsInitiateAtALowerSpeed). Measured with
+// `soilpen fit cap --check` (default soil, 80 deg), and why:
 //  - S1 vs S2 cannot both be met. While the cap crushes, the massless face transmits
 //    A_f sigma_n(u) at the face speed u = v - v_c, so per unit body travel the cap absorbs
 //    dE/dL = A_f sigma_n(u)(1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V): a ceiling whatever
@@ -35,6 +37,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -101,9 +104,60 @@ TEST(CapStudy, S5_OnTheLimitAt35PositiveAbove) {
   for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold) << c.velocities[i];
 }
 
-// S6: a weakened cap (deeper cuts) raises the margin at 35 m/s.
+// S6: a weakened cap (deeper cuts) raises the margin at 35 m/s. Not met under the default
+// criterion (cap_energy): cuts 0.2 mm deeper (the check's) -1.13 J; 0.1 mm deeper -1.47 J at
+// 35 m/s, and the initiation speed rises from 35.00 to 36.20 m/s (80 deg): the weakened cap
+// crushes through nearly the same stroke at a lower load, so it dissipates less.
 TEST(CapStudy, DISABLED_S6_DeeperCutsRaiseTheMarginAt35) {
   EXPECT_GT(default_checks().weakened_margin_35_J, default_checks().margin_J[0]);
+}
+
+// The lowest impact speed (80 deg) in [lo, hi] at which `imitator` initiates, by bisection to
+// 1e-3 m/s, assuming the margin rises with speed (true of both criteria here: the crush rate
+// and the crushed stroke rise with the body's speed); hi when it initiates nowhere below.
+double initiation_speed(const Imitator& imitator, const ResistanceLaw& law, double lo, double hi) {
+  const PenetrationModel model(imitator, law);
+  while (hi - lo > 1e-3) {
+    const double mid = 0.5 * (lo + hi);
+    (model.solve({mid, 80}).cap->initiated ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+// S6 under the stud-capsule criterion (criterion = "stud_contact"): the default cap with cuts
+// 0.1 mm deeper initiates at a lower speed, with a larger margin at 35 m/s. The stud values
+// are test assumptions (2 g; gaps in zone 1, 2 and late in zone 2), each with the capsule
+// threshold put, like the calibrated energy threshold, at the default's figure at 35 m/s (on
+// the limit there, S5). Why it holds: the contact speed is the crush rate, the root v_c of
+// A_f sigma_n(v - v_c) = P(v_c); lower collapse loads give a faster crush at the same body
+// speed, so the weakened stud strikes harder at every speed. Measured (default -> weakened):
+// contact energy at 35 m/s x1.28 (gap 0.2 mm), x1.79 (0.45), x1.82 (0.8); initiation speed
+// with the gap 0.8 mm 35.00 -> 31.60 m/s. The test asks >= x1.15 and >= 1 m/s lower.
+TEST(CapStudy, S6_UnderStudContactDeeperCutsInitiateAtALowerSpeed) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const ResistanceLaw law = derive_soil_law(soil).law;
+  for (double gap_mm : {0.2, 0.45, 0.8}) {
+    Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer.toml");
+    imitator.cap->criterion = InitiationCriterion::stud_contact;
+    imitator.cap->stud = StudContact{2e-3, gap_mm * 1e-3, 1.0};
+    const double at_35 = PenetrationModel(imitator, law).solve({35, 80}).cap->criterion_energy_J;
+    ASSERT_GT(at_35, 0) << gap_mm;
+    imitator.cap->stud.capsule_threshold_J = at_35;
+    Imitator weakened = imitator;
+    weakened.cap->cut_depth_m += 0.1e-3;
+    const CapResult d = *PenetrationModel(imitator, law).solve({35, 80}).cap;
+    const CapResult w = *PenetrationModel(weakened, law).solve({35, 80}).cap;
+    EXPECT_GE(w.criterion_energy_J, 1.15 * d.criterion_energy_J) << gap_mm;
+    EXPECT_GT(w.margin_J, d.margin_J) << gap_mm;
+    EXPECT_TRUE(w.initiated) << gap_mm;
+    const double v_default = initiation_speed(imitator, law, 5, 60);
+    const double v_weakened = initiation_speed(weakened, law, 5, 60);
+    EXPECT_NEAR(v_default, 35, 2e-3) << gap_mm;  // on the limit at 35 m/s by construction
+    EXPECT_LE(v_weakened, v_default - 1) << gap_mm;
+    std::printf(
+        "gap %.2f mm: contact energy at 35 m/s %.4g -> %.4g J, initiation %.2f -> %.2f m/s\n",
+        gap_mm, d.criterion_energy_J, w.criterion_energy_J, v_default, v_weakened);
+  }
 }
 
 // The closed-form maximiser u* of f(u) = sigma_n(u) (1 - u/V) (cap_calibration.hpp) against a
