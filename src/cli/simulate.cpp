@@ -109,7 +109,8 @@ void print_cap_text(std::ostream& out, const TrajectoryResult& r, const std::str
                          : "cap_energy (cap energy >= threshold)");
   b.row("stud reached capsule", c.stud_reached_capsule ? "yes" : "no");
   b.row("criterion energy", num(c.criterion_energy_J, "J"));
-  b.row("energy threshold", num(c.energy_threshold_J, "J"));
+  b.row(c.criterion == InitiationCriterion::stud_contact ? "capsule threshold" : "energy threshold",
+        num(c.energy_threshold_J, "J"));
   b.row("margin", num(c.margin_J, "J"));
   b.row("initiated", c.initiated ? "yes" : "no");
   b.print(out, "    ");

@@ -64,6 +64,7 @@ TEST(CapCriterionCli, SimulateNamesTheCriterionAndItsFigure) {
   ASSERT_EQ(text.status, 0) << describe(text);
   EXPECT_NE(text.out.find("stud_contact (1/2 m_stud v_contact^2 >= threshold)"), std::string::npos)
       << text.out;
+  EXPECT_NE(text.out.find("capsule threshold        0.01 J"), std::string::npos) << text.out;
 }
 
 TEST(CapCriterionCli, TableAddsTheStudEnergyColumn) {
