@@ -329,6 +329,40 @@ void NoseGeometry::moment_integral(double s0, double s1, double normal[3],
   }
 }
 
+// The normal and friction parts of the load moments between stations s0 < s1 of one smooth
+// segment: ogive and hemisphere by Gauss-Legendre in the arc angle, in which
+// s = L - Ro cos(phi) and the integrand 2 pi r (u + mu Ro sin(phi)) sin^k(beta) (dphi/2) is
+// smooth even at a hemisphere's tip; cone and table by moment_integral.
+void NoseGeometry::segment_integral(double s0, double s1, double pn[3], double pf[3]) const {
+  const bool in_phi = profile_.shape == NoseShape::ogive || profile_.shape == NoseShape::hemisphere;
+  if (!in_phi) {
+    moment_integral(s0, s1, pn, pf);
+    return;
+  }
+  for (int k = 0; k < 3; ++k) pn[k] = pf[k] = 0;
+  static const GaussRule rule = gauss_legendre(kGaussOrder);
+  const double ro = 2 * profile_.crh * radius_;
+  const double offset = ro - radius_;
+  auto phi_of = [&](double s) { return std::acos(std::clamp((nose_length_ - s) / ro, -1.0, 1.0)); };
+  const double p0 = phi_of(s0), p1 = phi_of(s1);
+  const double half = 0.5 * (p1 - p0);
+  for (std::size_t i = 0; i < rule.x.size(); ++i) {
+    const double phi = p0 + half * (1 + rule.x[i]);
+    const double u = ro * std::cos(phi);
+    const double sin_phi = std::sin(phi);
+    const double two_pi_r = 2 * kPi * (ro * sin_phi - offset);
+    const double sin_beta = u / ro;
+    const double scale = two_pi_r * half * rule.w[i];
+    const double wn = scale * u, wf = scale * ro * sin_phi;
+    pn[0] += wn;
+    pn[1] += wn * sin_beta;
+    pn[2] += wn * sin_beta * sin_beta;
+    pf[0] += wf;
+    pf[1] += wf * sin_beta;
+    pf[2] += wf * sin_beta * sin_beta;
+  }
+}
+
 NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
   constexpr int kIntervals = 128;
   std::vector<double> nodes;
@@ -340,41 +374,14 @@ NoseGeometry::MomentQuadrature NoseGeometry::make_quadrature() const {
                           [&](double x, double y) { return y - x < 1e-12 * nose_length_; }),
               nodes.end());
   nodes.back() = nose_length_;
-  static const GaussRule rule = gauss_legendre(kGaussOrder);
-  const double ro = 2 * profile_.crh * radius_;
-  const double offset = ro - radius_;
-  auto phi_of = [&](double s) { return std::acos(std::clamp((nose_length_ - s) / ro, -1.0, 1.0)); };
-  const bool in_phi = profile_.shape == NoseShape::ogive || profile_.shape == NoseShape::hemisphere;
   MomentQuadrature q;
   q.nodes.reserve(nodes.size());
   for (std::size_t j = 0; j < nodes.size(); ++j) {
     MomentParts node{};
     node.s = nodes[j];
     if (j > 0) {
-      double pn[3] = {0, 0, 0}, pf[3] = {0, 0, 0};
-      if (in_phi) {
-        // In phi, s = L - Ro cos(phi): the integrand 2 pi r (u + mu Ro sin(phi)) sin^k(beta)
-        // (dphi/2) is smooth even at a hemisphere's tip.
-        const double p0 = phi_of(nodes[j - 1]), p1 = phi_of(nodes[j]);
-        const double half = 0.5 * (p1 - p0);
-        for (std::size_t i = 0; i < rule.x.size(); ++i) {
-          const double phi = p0 + half * (1 + rule.x[i]);
-          const double u = ro * std::cos(phi);
-          const double sin_phi = std::sin(phi);
-          const double two_pi_r = 2 * kPi * (ro * sin_phi - offset);
-          const double sin_beta = u / ro;
-          const double scale = two_pi_r * half * rule.w[i];
-          const double wn = scale * u, wf = scale * ro * sin_phi;
-          pn[0] += wn;
-          pn[1] += wn * sin_beta;
-          pn[2] += wn * sin_beta * sin_beta;
-          pf[0] += wf;
-          pf[1] += wf * sin_beta;
-          pf[2] += wf * sin_beta * sin_beta;
-        }
-      } else {
-        moment_integral(nodes[j - 1], nodes[j], pn, pf);
-      }
+      double pn[3], pf[3];
+      segment_integral(nodes[j - 1], nodes[j], pn, pf);
       const MomentParts& prev = q.nodes.back();
       for (int k = 0; k < 3; ++k) {
         node.g_normal[k] = prev.g_normal[k] + pn[k];
@@ -392,7 +399,11 @@ void NoseGeometry::build_moment_table() {
   auto nodes = std::make_shared<std::vector<MomentNode>>();
   moment_nodes_ = nodes;
   if (nose_length_ <= 0) return;
-  if (!quadrature_) quadrature_ = std::make_shared<const MomentQuadrature>(make_quadrature());
+  if (!quadrature_) {
+    MomentQuadrature q = make_quadrature();
+    q.coarse = fit_coarse(q.nodes);
+    quadrature_ = std::make_shared<const MomentQuadrature>(std::move(q));
+  }
   nodes->reserve(quadrature_->nodes.size());
   const double mu = friction_;
   for (const MomentParts& p : quadrature_->nodes) {
@@ -405,6 +416,15 @@ void NoseGeometry::build_moment_table() {
     }
     nodes->push_back(node);
   }
+  auto coarse = std::make_shared<std::vector<CoarsePiece>>();
+  coarse->reserve(quadrature_->coarse.size());
+  for (const CoarseParts& p : quadrature_->coarse) {
+    CoarsePiece piece{p.s0, p.s1, p.degree, {}};
+    for (int k = 0; k < 3; ++k)
+      for (int n = 0; n <= p.degree; ++n) piece.c[k][n] = p.c[k][n] + mu * p.c[3 + k][n];
+    coarse->push_back(piece);
+  }
+  coarse_ = std::move(coarse);
 }
 
 void NoseGeometry::moments_at(double z, double g[3]) const {

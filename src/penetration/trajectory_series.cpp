@@ -3,9 +3,10 @@
 //     du/dz = -(2/m) (a(z) + c(z) sqrt(u) + b(z) u) + 2 g sin(theta),
 //     a = R (A + G0), c = C (A + G1), b = B rho (A + G2)
 // (A the tip disc's area, G_k the nose's load moments, nose.hpp), the work dW/dz = F and the
-// time dt/dz = 1/sqrt(u). On each piece of the load-moment table the G_k are the cubics of
-// its Hermite interpolation, so a, b, c are cubics there and the solution is analytic inside
-// a piece: each step (one piece, or a part of it) is the Taylor series of u, w = sqrt(u),
+// time dt/dz = 1/sqrt(u). On each of the nose's coarse pieces (NoseGeometry::coarse_pieces,
+// a few polynomials of degree <= 15 over runs of the load-moment table, within 1e-12 of the
+// moments) a, b, c are polynomials and the solution is analytic inside a piece: each step
+// (one piece, or a part of it) is the Taylor series of u, w = sqrt(u),
 // 1/w, W and t in s = (z - z0)/H, by the recurrences (n >= 0, S the series of H F (2/m))
 //     S_n = alpha_n + sum_j beta_j u_(n-j) + sum_j gamma_j w_(n-j),
 //     u_(n+1) = (delta [n = 0] - S_n)/(n + 1),   W_(n+1) = (m/2) S_n/(n + 1),
@@ -16,7 +17,7 @@
 // u = exp(-P) (u0 + int exp(P) q) expanded; with C != 0 the same recurrence carries the
 // square root. The series is summed until two successive terms of u and of t are below
 // 1e-3 rel_tol of the step's values (the error estimate); a step whose series has not
-// converged by kMaxTerms terms is halved. W + (m/2) u - m g sin(theta) z is constant term by
+// converged by kMaxTerms terms is halved (the piece's polynomial then shifted and scaled). W + (m/2) u - m g sin(theta) z is constant term by
 // term, so the energy balance holds to round-off. The stop, t_max and the fixed-rate samples
 // are the roots of the series' polynomials in s. The step ends at the last knot, full
 // embedment, where the closed-form tail (tail.cpp) or CVODE takes over.
@@ -34,7 +35,7 @@ namespace soilpen::trajectory_detail {
 
 namespace {
 
-constexpr int kMaxTerms = 28;
+constexpr int kMaxTerms = 60;
 constexpr int kMinTerms = 6;
 
 // The Taylor coefficients of one step in s = (z - z0)/H in [0, 1].
@@ -99,26 +100,32 @@ bool TrajectorySolve::series_applies() const {
          nose_.moment_pieces() > 0;
 }
 
-// One step of length H from (z0, u0) on the piece [s0, s0 + h] with cubics c: false when the
-// series has not converged by kMaxTerms terms.
+// One step of length H from (z0, u0) on the coarse piece p: false when the series has not
+// converged by kMaxTerms terms.
 static bool build_series(const ResistanceLaw& law, double mass, double drive, double disc_area,
-                         double s0, double h, const double c[3][4], double z0, double u0, double H,
+                         const NoseGeometry::CoarsePiece& p, double z0, double u0, double H,
                          double tol, StepSeries& out) {
-  // s-coefficients of A + G_k over the step: the piece's cubic in t = t0 + rho s.
-  const double t0 = (z0 - s0) / h, rho = H / h;
-  double e[3][4];
+  // s-coefficients of A + G_k over the step: the piece's polynomial in t = t0 + rho s
+  // (a Taylor shift by t0 by repeated synthetic division, then the scaling by rho).
+  constexpr int kDegree = NoseGeometry::kCoarseDegree;
+  const int degree = p.degree;
+  const double h = p.s1 - p.s0, t0 = (z0 - p.s0) / h, rho = H / h;
+  double e[3][kDegree + 1];
   for (int k = 0; k < 3; ++k) {
-    const double* p = c[k];
-    e[k][0] = disc_area + p[0] + t0 * (p[1] + t0 * (p[2] + t0 * p[3]));
-    e[k][1] = (p[1] + t0 * (2 * p[2] + 3 * p[3] * t0)) * rho;
-    e[k][2] = (p[2] + 3 * p[3] * t0) * rho * rho;
-    e[k][3] = p[3] * rho * rho * rho;
+    std::copy(p.c[k], p.c[k] + degree + 1, e[k]);
+    if (t0 != 0)
+      for (int i = 0; i < degree; ++i)
+        for (int j = degree - 1; j >= i; --j) e[k][j] += t0 * e[k][j + 1];
+    double power = 1;
+    if (rho != 1)
+      for (int j = 1; j <= degree; ++j) e[k][j] *= (power *= rho);
+    e[k][0] += disc_area;
   }
   const double kappa = 2 * H / mass;
   const double kr = kappa * law.static_Pa, kb = kappa * law.inertial_B * law.density_kg_m3,
                kc = kappa * law.linear_Pa_s_per_m;
-  double alpha[4], beta[4], gamma[4];
-  for (int j = 0; j < 4; ++j) {
+  double alpha[kDegree + 1], beta[kDegree + 1], gamma[kDegree + 1];
+  for (int j = 0; j <= degree; ++j) {
     alpha[j] = kr * e[0][j];
     gamma[j] = kc * e[1][j];
     beta[j] = kb * e[2][j];
@@ -140,10 +147,11 @@ static bool build_series(const ResistanceLaw& law, double mass, double drive, do
       for (int j = 1; j <= n; ++j) sum += q.w[j] * q.r[n - j];
       q.r[n] = -q.r[0] * sum;
     }
-    double S = n < 4 ? alpha[n] : 0.0;
-    for (int j = 0; j <= std::min(3, n); ++j) S += beta[j] * q.u[n - j];
+    double S = n <= degree ? alpha[n] : 0.0;
+    const int top = std::min(degree, n);
+    for (int j = 0; j <= top; ++j) S += beta[j] * q.u[n - j];
     if (!linear)
-      for (int j = 0; j <= std::min(3, n); ++j) S += gamma[j] * q.w[n - j];
+      for (int j = 0; j <= top; ++j) S += gamma[j] * q.w[n - j];
     q.force[n] = 0.5 * mass * S / H;
     const double inverse = 1.0 / (n + 1);
     q.u[n + 1] = ((n == 0 ? delta : 0.0) - S) * inverse;
@@ -180,16 +188,14 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
     y[kSpeed] = std::sqrt(std::max(0.0, horner(q.u, q.terms, s)));
     y[kWork] = work + horner(q.work, q.terms, s);
   };
-  const std::size_t pieces = nose_.moment_pieces();
-  for (std::size_t i = 0; i < pieces; ++i) {
-    double s0, s1, c[3][4];
-    nose_.moment_piece(i, s0, s1, c);
+  for (const NoseGeometry::CoarsePiece& piece : nose_.coarse_pieces()) {
+    const double s0 = piece.s0, s1 = piece.s1;
     double H = s1 - z;
     while (H > 0) {
       if (++steps > options_.max_steps)
         throw NumericalError("trajectory: more than " + std::to_string(options_.max_steps) +
                              " integrator steps before a stop event");
-      if (!build_series(law_, mass_, drive_, disc, s0, s1 - s0, c, z, u, H, tol, q)) {
+      if (!build_series(law_, mass_, drive_, disc, piece, z, u, H, tol, q)) {
         H *= 0.5;
         if (H < 1e-9 * (s1 - s0)) return unsupported();
         continue;

@@ -103,6 +103,25 @@ class NoseGeometry {
   ///   G_k(s) = c[k][0] + c[k][1] t + c[k][2] t^2 + c[k][3] t^3,   t = (s - s0)/(s1 - s0),
   /// the cubic Hermite of load_moments in monomial form (equal to round-off).
   void moment_piece(std::size_t i, double& s0, double& s1, double c[3][4]) const;
+
+  /// Highest degree of a coarse piece.
+  static constexpr int kCoarseDegree = 15;
+  /// A coarse piece of the load moments: G_k(s) = sum_n c[k][n] t^n, n <= degree,
+  /// t = (s - s0)/(s1 - s0), between knots s0 < s1 of the moment table.
+  struct CoarsePiece {
+    double s0, s1;
+    int degree;
+    double c[3][kCoarseDegree + 1];
+  };
+  /// The load-moment table regrouped into a few pieces of higher degree, for a solver that
+  /// steps over the nose piece by piece (the series entry): each is the interpolant of the
+  /// exact moments at Chebyshev points over a run of the table's pieces, kept where it is
+  /// within 1e-12 of the largest moment at every knot and mid-knot it spans (the Hermite
+  /// table is within ~1e-10 of the exact moments between its knots) and its power
+  /// coefficients do not cancel (sum |c_n| <= 4 max |G_k|); elsewhere the run is halved, down
+  /// to one table piece (its cubic, exact). A run never spans a corner of the profile (a
+  /// knot whose densities differ on its two sides). Tip to shoulder; empty for a flat nose.
+  const std::vector<CoarsePiece>& coarse_pieces() const { return *coarse_; }
   /// Area weight pi r0^2 of a flat tip disc (0 for a pointed nose).
   double tip_disc_area_m2() const { return tip_disc_weight_; }
   /// First station at which the profile radius reaches r (0 if the tip is at least r).
@@ -130,6 +149,9 @@ class NoseGeometry {
   // that with_friction does not first copy the table it replaces.
   std::shared_ptr<const std::vector<MomentNode>> moment_nodes_ =
       std::make_shared<const std::vector<MomentNode>>();
+  // The coarse pieces for this friction: the normal and friction parts' pieces combined.
+  std::shared_ptr<const std::vector<CoarsePiece>> coarse_ =
+      std::make_shared<const std::vector<CoarsePiece>>();
   // The friction enters the load moments linearly: with the normal and the friction part of
   // the density 2 pi r (r' + mu) sin^k(beta), G_k = N_k + mu F_k, and so the node densities.
   // The two parts are tabulated once per nose shape (stations, Gauss quadrature) and shared by
@@ -141,9 +163,19 @@ class NoseGeometry {
     double left_normal[3], left_friction[3];
     double right_normal[3], right_friction[3];
   };
+  // A coarse piece of the normal (c[k]) and the friction part (c[3 + k]).
+  struct CoarseParts {
+    double s0, s1;
+    int degree;
+    double c[6][kCoarseDegree + 1];
+  };
   struct MomentQuadrature {
     std::vector<MomentParts> nodes;
+    std::vector<CoarseParts> coarse;  // nose_coarse.cpp
   };
+  std::vector<CoarseParts> fit_coarse(const std::vector<MomentParts>& nodes) const;
+  /// Normal and friction parts of the moments between s0 < s1 inside one smooth segment.
+  void segment_integral(double s0, double s1, double normal[3], double friction[3]) const;
   std::shared_ptr<const MomentQuadrature> quadrature_;
   MomentQuadrature make_quadrature() const;
   void build_moment_table();
