@@ -17,13 +17,14 @@
 // u = exp(-P) (u0 + int exp(P) q) expanded; with C != 0 the same recurrence carries the
 // square root. The series is summed until two successive terms of u and of t are below
 // 1e-3 rel_tol of the step's values (the error estimate); a step whose series has not
-// converged by kMaxTerms terms is halved (the piece's polynomial then shifted and scaled). W + (m/2) u - m g sin(theta) z is constant term by
-// term, so the energy balance holds to round-off. The stop, t_max and the fixed-rate samples
-// are the roots of the series' polynomials in s. The step ends at the last knot, full
-// embedment, where the closed-form tail (tail.cpp) or CVODE takes over.
-// Not used (CVODE instead) with depth-dependent strength, whose static force is not a cubic
-// on the pieces, and for a stop at rest inside the entry: u -> 0 there is a branch point of
-// sqrt(u), where the series cannot reach the stop.
+// converged by kMaxTerms terms is halved (the piece's polynomial then shifted and scaled).
+// W + (m/2) u - m g sin(theta) z is constant term by term, so the energy balance holds to
+// round-off. The stop, t_max and the fixed-rate samples are the roots of the series'
+// polynomials in s. The step ends at the last knot, full embedment, where the closed-form
+// tail (tail.cpp) or CVODE takes over.
+// Not used (CVODE instead) with depth-dependent strength, whose static force is not a
+// polynomial on the pieces, and for a stop at rest inside the entry: u -> 0 there is a
+// branch point of sqrt(u), where the series cannot reach the stop.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -60,9 +61,11 @@ double horner_derivative(const double* c, int terms, double s) {
 
 // An s in [0, s_hi] where the polynomial c reaches `target`, given that its values at the
 // ends bracket it: Newton's method kept inside the bracket (bisection when it leaves it).
-double polynomial_root(const double* c, int terms, double target, double s_guess,
-                       double s_hi = 1.0) {
-  const double sign = horner(c, terms, s_hi) >= horner(c, terms, 0.0) ? 1.0 : -1.0;
+// `increasing`: the caller knows that c(s_hi) >= c(0) (the time along a step), which saves
+// evaluating both ends.
+double polynomial_root(const double* c, int terms, double target, double s_guess, double s_hi = 1.0,
+                       bool increasing = false) {
+  const double sign = increasing || horner(c, terms, s_hi) >= horner(c, terms, 0.0) ? 1.0 : -1.0;
   double lo = 0, hi = s_hi, s = std::clamp(s_guess, 0.0, s_hi);
   for (int i = 0; i < 100; ++i) {
     const double residual = sign * (horner(c, terms, s) - target);
@@ -212,7 +215,7 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
         ends = true;
       }
       if (t + horner(q.t, q.terms, s_end) > options_.t_max_s) {
-        s_end = polynomial_root(q.t, q.terms, options_.t_max_s - t, 0.5 * s_end);
+        s_end = polynomial_root(q.t, q.terms, options_.t_max_s - t, 0.5 * s_end, 1.0, true);
         reason = StopReason::t_max;
         ends = true;
       }
@@ -221,7 +224,8 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
       double ys[3];
       for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
            ts += dt_) {
-        state(polynomial_root(q.t, q.terms, ts - t, (ts - t) / (t_end - t) * s_end), H, ys);
+        state(polynomial_root(q.t, q.terms, ts - t, (ts - t) / (t_end - t) * s_end, 1.0, true), H,
+              ys);
         record(ts, ys);
       }
       state(s_end, H, y_end_);
