@@ -161,9 +161,17 @@ std::vector<double> Engine::predict(const Candidate* candidate,
     if (!models[i].law.valid()) {
       throw NumericalError(fmt::format("the extended law is not valid at shot line {}", o.line));
     }
-    // The shared straight model serves every shot of the file's mass.
-    const PenetrationModel* straight = std::isnan(o.mass_kg) ? &straight_ : nullptr;
-    results[k] = solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options, straight);
+    // The shared straight model serves every shot; a shot of its own mass takes a copy with
+    // that mass (the same nose and load-moment tables, bit-identical to a new model, without
+    // rebuilding them per solve).
+    if (std::isnan(o.mass_kg)) {
+      results[k] =
+          solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options, &straight_);
+    } else {
+      const PenetrationModel own_mass = straight_.with_imitator(imitator, setup_.law);
+      results[k] =
+          solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options, &own_mass);
+    }
   });
   std::vector<double> out;
   out.reserve(residual_count());

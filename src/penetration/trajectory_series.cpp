@@ -23,8 +23,8 @@
 // polynomials in s. The step ends at the last knot, full embedment, where the closed-form
 // tail (tail.cpp) or CVODE takes over.
 // Not used (CVODE instead) with depth-dependent strength, whose static force is not a
-// polynomial on the pieces, and for a stop at rest inside the entry: u -> 0 there is a
-// branch point of sqrt(u), where the series cannot reach the stop.
+// polynomial on the pieces, and for a stop at rest (stop velocity 0): u -> 0 is a branch
+// point of sqrt(u), where the series cannot reach the stop.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -99,8 +99,11 @@ void TrajectorySolve::note_series_peak(const double* force, int terms, double s_
 }
 
 bool TrajectorySolve::series_applies() const {
+  // Not at rest (stop velocity 0): u -> 0 is a branch point of sqrt(u) the series cannot
+  // reach, and a stop inside the entry is found only after the steps up to it (on a
+  // hemisphere's many tip pieces, several times CVODE's whole run).
   return options_.integrator == TrajectoryIntegrator::series && !cap_ && !depth_terms_ &&
-         nose_.moment_pieces() > 0;
+         nose_.moment_pieces() > 0 && v_stop_ > 0;
 }
 
 // One step of length H from (z0, u0) on the coarse piece p: false when the series has not
