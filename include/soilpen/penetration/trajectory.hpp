@@ -39,8 +39,8 @@ struct ImpactConditions {
 enum class TrajectoryIntegrator {
   /// Its entry (until full embedment) by Taylor series in the path with u = v^2 over the
   /// pieces of the nose's load-moment table (src/penetration/trajectory_series.cpp), then
-  /// the closed-form tail; CVODE where neither applies (depth-dependent strength, a stop at
-  /// rest inside the entry, no inertial term or no deceleration after the entry).
+  /// the closed-form tail; CVODE where neither applies (depth-dependent strength, a run to
+  /// rest, no inertial term or no deceleration after the entry).
   series,
   cvode,  ///< CVODE's Adams method throughout (the reference of the tests)
 };
