@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -168,6 +169,58 @@ Tally from_truth(const std::string& cause, double size, const truth::Effects& ef
 void expect_found(const Tally& t) {
   EXPECT_GE(t.named, 9) << t.answers;
   EXPECT_GE(t.inside, 8) << t.answers;
+}
+
+Calibration calibrate(const std::string& cause, double truth_size, const truth::Effects& effects,
+                      const truth::Design& design, int first, int count,
+                      const ForwardSetup& setup) {
+  DiagnoseOptions options;
+  options.candidates = {cause};
+  options.discrepancy_map = false;
+  Calibration c;
+  std::vector<double> estimates;
+  double sum_z = 0, sum_z2 = 0, sum_se = 0;
+  std::string lines;
+  for (int seed = first; seed < first + count; ++seed) {
+    ++c.seeds;
+    const DiagnosisData data =
+        truth_data(setup, effects, design, static_cast<std::uint64_t>(seed), 0);
+    const Diagnosis d = diagnose(setup, data, options);
+    const auto r = std::find_if(d.candidates.begin(), d.candidates.end(),
+                                [&](const CandidateResult& x) { return x.name == cause; });
+    if (r == d.candidates.end() || !r->fitted) continue;
+    const auto size = std::find_if(r->report.constants.begin(), r->report.constants.end(),
+                                   [&](const FittedConstant& f) { return f.name == r->size_name; });
+    if (size == r->report.constants.end() || !(size->standard_error > 0)) continue;
+    ++c.fitted;
+    const double z = (size->value - truth_size) / size->standard_error;
+    if (size->ci_low <= truth_size && truth_size <= size->ci_high) ++c.inside;
+    estimates.push_back(size->value);
+    sum_z += z;
+    sum_z2 += z * z;
+    sum_se += size->standard_error;
+    char line[160];
+    std::snprintf(line, sizeof line, "\n  seed %d: %s = %.6g, se %.3g, z %+.2f", seed,
+                  r->size_name.c_str(), size->value, size->standard_error, z);
+    lines += line;
+  }
+  if (c.fitted > 0) {
+    const double n = c.fitted;
+    c.mean_z = sum_z / n;
+    c.mean_z2 = sum_z2 / n;
+    c.standard_error_mean = sum_se / n;
+    for (const double e : estimates) c.estimate_mean += e / n;
+    double ss = 0;
+    for (const double e : estimates) ss += (e - c.estimate_mean) * (e - c.estimate_mean);
+    c.estimate_sd = c.fitted > 1 ? std::sqrt(ss / (n - 1)) : 0;
+  }
+  std::printf(
+      "[ calibr.  ] %s size %g seeds %d..%d: fitted %d inside %d mean z %+.3f mean z^2 %.3f "
+      "estimates %.6g +- %.3g (sd), mean se %.3g%s\n",
+      cause.c_str(), truth_size, first, first + count - 1, c.fitted, c.inside, c.mean_z, c.mean_z2,
+      c.estimate_mean, c.estimate_sd, c.standard_error_mean, lines.c_str());
+  std::fflush(stdout);
+  return c;
 }
 
 truth::Effects overburden(double k) {

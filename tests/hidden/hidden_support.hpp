@@ -97,6 +97,26 @@ Tally from_truth(const std::string& cause, double size, const truth::Effects& ef
 /// The right cause named in >= 9 of 10 seeds, the true size inside its interval in >= 8.
 void expect_found(const Tally& t);
 
+/// The calibration of a candidate's reported 95 % interval over many seeds: the candidate
+/// alone is fitted (no discrepancy map), and each seed's standardised error
+/// z = (estimate - truth) / standard error is kept. For a calibrated interval z is close to
+/// standard normal: its mean near 0 (no bias), its mean square near 1 (the standard error is
+/// the spread's), and the truth inside the interval in about 95 % of the seeds.
+struct Calibration {
+  int seeds = 0;
+  int fitted = 0;  ///< seeds where the candidate was fitted with a standard error
+  int inside = 0;  ///< ... with the true size inside its 95 % interval
+  double mean_z = 0;
+  double mean_z2 = 0;
+  double estimate_mean = 0;
+  double estimate_sd = 0;
+  double standard_error_mean = 0;
+};
+/// The calibration of `cause`'s size on truth data with `effects` hidden, seeds
+/// first..first+count-1; prints each seed's estimate, standard error and z.
+Calibration calibrate(const std::string& cause, double truth_size, const truth::Effects& effects,
+                      const truth::Design& design, int first, int count,
+                      const ForwardSetup& setup = hidden_setup());
 truth::Effects overburden(double k);
 truth::Effects rate(double c);
 truth::Effects layer(double h, double pa);

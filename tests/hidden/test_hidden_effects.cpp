@@ -14,7 +14,8 @@
 // clean data give `none` in >= 9; where the design cannot identify the effect, no wrong
 // cause named in more than 1. The counts measured (power seeds / test seeds) are stated at
 // each test where they have been run; a test without them has not been measured on these
-// seeds yet.
+// seeds yet. Whether the 95 % intervals hold what they claim takes more than 10 seeds: that
+// is test_hidden_calibration.cpp, on 40.
 //
 // The soil: R = 2e5 Pa, B = 0.9, C = 0 (a sand with some static strength, so that R and B
 // both matter), the trainer's rigid nose (ogive CRH 1.5, 82 mm, 3.2 kg, mu = 0.4). t_max is
@@ -38,9 +39,11 @@ using namespace hidden;
 TEST(HiddenEffect, OverburdenOnTheWideDesign) {
   // k = 300: static strength + 300 rho g d at each element's depth d (+5 MPa per metre).
   // Measured: power seeds named 10/10, inside 10/10; test seeds named 10/10 (margin 1),
-  // inside 8/10 (margin 0: on its threshold, though the power seeds covered 10/10).
-  // k = 500 does no better: power seeds named 10/10, inside 10/10; test seeds named 10/10,
-  // inside 8/10.
+  // inside 8/10 (margin 0 in the count). The count of a calibrated 95 % interval is binomial
+  // whatever the effect's size (k = 500 also gives 8/10 here), so a larger size cannot give
+  // it a margin; the interval's calibration is tested on 40 seeds instead
+  // (HiddenCalibration.OverburdenOnTheWideDesign). No seed is near a numerical edge: the
+  // closest interval end lies 2.1 from the truth (0.13 standard errors, seed 7005).
   expect_found(from_truth("overburden", 300, overburden(300), wide_design(), kTestSeeds));
 }
 
@@ -79,8 +82,11 @@ TEST(HiddenEffect, MoistureCohesionOnTheFieldBatch) {
 
 TEST(HiddenEffect, DatumOffsetOnTheWideDesign) {
   // Depths read 20 mm too deep. Measured: power seeds named 10/10, inside 9/10; test seeds
-  // named 10/10 (margin 1), inside 8/10 (margin 0: on its threshold). d = 30 mm does no
-  // better: power seeds named 10/10, inside 9/10; test seeds named 10/10, inside 8/10.
+  // named 10/10 (margin 1), inside 8/10 (margin 0 in the count; d = 30 mm gives the same).
+  // As for the overburden, the count cannot be given a margin by the size; the interval's
+  // calibration is tested on 40 seeds (HiddenCalibration.DatumOffsetOnTheWideDesign). The
+  // closest interval end lies 0.07 mm from the truth (0.07 standard errors, seed 7005), far
+  // above the solver's 1e-7 relative.
   expect_found(from_truth("datum_offset", 0.02, datum(0.02), wide_design(), kTestSeeds));
 }
 
