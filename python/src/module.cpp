@@ -26,6 +26,7 @@
 #include "soilpen/fitting/observations.hpp"
 #include "soilpen/flight/ballistics.hpp"
 #include "soilpen/flight/table.hpp"
+#include "soilpen/flight/table_record.hpp"
 #include "soilpen/penetration/result_json.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 #include "soilpen/reliability/reliability.hpp"
@@ -69,7 +70,8 @@ PyLaw law_of(const PySoil& soil) {
 }
 
 /// A JSON value as the Python object json.loads would give (doubles round-trip exactly).
-py::object to_python(const nlohmann::ordered_json& value) {
+template <class Json>
+py::object to_python(const Json& value) {
   // Imported on each call (a dictionary look-up once loaded): a static py::object would be
   // released after the interpreter has finalised.
   return py::module_::import("json").attr("loads")(value.dump());
@@ -227,26 +229,7 @@ py::list table(const std::string& charges_file, const std::vector<double>& angle
     rows = soilpen::charge_angle_table(soil_list, imitator.imitator, charges, options);
   }
   py::list out;
-  for (const soilpen::TableRow& r : rows) {
-    py::dict row;
-    row["soil"] = r.soil;
-    row["charge"] = r.charge;
-    row["muzzle_velocity_mps"] = r.muzzle_velocity_mps;
-    row["firing_angle_deg"] = r.firing_angle_deg;
-    row["range_m"] = r.flight.range_m;
-    row["flight_time_s"] = r.flight.flight_time_s;
-    row["impact_velocity_mps"] = r.flight.impact_velocity_mps;
-    row["impact_angle_deg"] = r.flight.impact_angle_deg;
-    row["depth_m"] = r.penetration.depth_m;
-    row["path_m"] = r.penetration.path_m;
-    row["peak_force_filtered_N"] = r.penetration.peak_force_filtered_N;
-    if (r.penetration.cap) {
-      row["cap_energy_J"] = r.penetration.cap->energy_J;
-      row["margin_J"] = r.penetration.cap->margin_J;
-      row["initiated"] = r.penetration.cap->initiated;
-    }
-    out.append(row);
-  }
+  for (const soilpen::TableRow& r : rows) out.append(to_python(soilpen::table_record(r)));
   return out;
 }
 

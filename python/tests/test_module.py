@@ -88,8 +88,7 @@ def test_table_rows_match_the_cli(cli, source):
     cli_rows = cli_rows["rows"] if isinstance(cli_rows, dict) else cli_rows
     assert len(rows) == len(cli_rows) == 12
     for ours, theirs in zip(rows, cli_rows):
-        for key in ("range_m", "impact_velocity_mps", "depth_m", "cap_energy_J", "margin_J"):
-            assert ours[key] == theirs[key], key
+        assert ours == theirs
 
 
 def test_monte_carlo_of_a_python_limit_state_matches_the_closed_form():

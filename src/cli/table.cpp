@@ -13,6 +13,7 @@
 #include "common.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/flight/table.hpp"
+#include "soilpen/flight/table_record.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/reliability/reliability.hpp"
 #include "soilpen/reliability/uncertainty.hpp"
@@ -62,40 +63,6 @@ const std::vector<Column> kYoungColumns = {
     {"N", "young_nose_coefficient"},
     {"Young valid", "young_valid"},
 };
-
-json row_json(const TableRow& row) {
-  json r;
-  r["soil"] = row.soil;
-  r["soil_file"] = row.soil_file;
-  r["charge"] = row.charge;
-  r["muzzle_velocity_mps"] = row.muzzle_velocity_mps;
-  r["firing_angle_deg"] = row.firing_angle_deg;
-  r["range_m"] = row.flight.range_m;
-  r["flight_time_s"] = row.flight.flight_time_s;
-  r["impact_velocity_mps"] = row.flight.impact_velocity_mps;
-  r["impact_angle_deg"] = row.flight.impact_angle_deg;
-  r["depth_m"] = row.penetration.depth_m;
-  r["path_m"] = row.penetration.path_m;
-  r["peak_force_filtered_N"] = row.penetration.peak_force_filtered_N;
-  r["stop_reason"] = to_string(row.penetration.stop_reason);
-  if (row.penetration.cap) {
-    r["cap_energy_J"] = row.penetration.cap->energy_J;
-    r["margin_J"] = row.penetration.cap->margin_J;
-    r["initiated"] = row.penetration.cap->initiated;
-    r["criterion"] = to_string(row.penetration.cap->criterion);
-    r["criterion_energy_J"] = row.penetration.cap->criterion_energy_J;
-  } else {
-    r["cap_energy_J"] = nullptr;
-    r["margin_J"] = nullptr;
-    r["initiated"] = nullptr;
-    r["criterion"] = nullptr;
-    r["criterion_energy_J"] = nullptr;
-  }
-  for (const auto& [key, value] : r.items())
-    if (value.is_number_float() && !std::isfinite(value.get<double>()))
-      throw NumericalError(fmt::format("table: '{}' is not finite", key));
-  return r;
-}
 
 // A cell as text: numbers with a precision that suits the quantity.
 std::string cell(const json& r, const std::string& key) {
@@ -188,7 +155,7 @@ void run_table(const TableArgs& args, std::ostream& out) {
   std::vector<std::string> soils_without_s;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const TableRow& row = rows[i];
-    json r = row_json(row);
+    json r = table_record(row);
     if (args.young.enabled()) {
       // rows come soil by soil, charges x angles each
       const Soil& soil = soils.at(i / (charges.size() * args.angles_deg.size()));
