@@ -130,6 +130,36 @@ void validate(const FitCapArgs& args) {
                        {"local_evaluations", "--local-evals"},
                        {"s1_weight", "--s1-weight"},
                        {"starts", "--starts"}});
+  validate_as_options(
+      args.options.handling, "CapCalibrationOptions.handling",
+      {{"no_crush_speed_mps", "--handling-speed"}, {"initiation_limit_mps", "--initiation-limit"}});
+}
+
+/// The handling constraint's figures (text).
+void print_handling(std::ostream& out, const HandlingCheck& h, const HandlingOptions& options) {
+  out << fmt::format("\nhandling constraint  {}\n", h.met() ? "met" : "NOT MET");
+  if (options.no_crush_speed_mps > 0)
+    out << fmt::format("  crush onset {:.4g} m/s (no crush at {:.4g} m/s wanted)\n",
+                       h.crush_onset_mps, options.no_crush_speed_mps);
+  else
+    out << fmt::format("  crush onset {:.4g} m/s (no-crush speed: off)\n", h.crush_onset_mps);
+  if (options.initiation_limit_mps > 0)
+    out << fmt::format(
+        "  below the {:.4g} m/s limit: margin {:.4g} J at {:.4g} m/s, {:.4g} J at {:.4g} m/s{}\n",
+        options.initiation_limit_mps, h.margin_below_J[0], h.below_limit_mps[0],
+        h.margin_below_J[1], h.below_limit_mps[1],
+        h.initiated_below[0] || h.initiated_below[1] ? " (initiates)" : "");
+}
+
+json handling_json(const HandlingCheck& h, const HandlingOptions& options) {
+  return json{{"no_crush_speed_mps", options.no_crush_speed_mps},
+              {"initiation_limit_mps", options.initiation_limit_mps},
+              {"crush_onset_mps", h.crush_onset_mps},
+              {"below_limit_mps", h.below_limit_mps},
+              {"margin_below_J", h.margin_below_J},
+              {"initiated_below", h.initiated_below},
+              {"violation", h.violation},
+              {"met", h.met()}};
 }
 
 /// The S1-S6 table and the runs at the study's velocities.
@@ -163,6 +193,8 @@ void print_check_only(std::ostream& out, const FitCapArgs& args, const std::stri
                       const ResistanceLaw& law) {
   const StudyCheckOptions& options = args.options.checks;
   const StudyChecks checks = evaluate_study_checks(imitator, law, options);
+  const HandlingCheck handling =
+      evaluate_handling(imitator, law, args.options.handling, options.angle_deg);
   const double sin_angle = std::sin(options.angle_deg * 3.14159265358979323846 / 180);
   const double face = imitator.cap->face_diameter_m;
   const double area = 0.25 * 3.14159265358979323846 * face * face;
@@ -202,7 +234,8 @@ void print_check_only(std::ostream& out, const FitCapArgs& args, const std::stri
                 {"weakened_margin_35_J", checks.weakened_margin_35_J},
                 {"study_checks", std::move(list)},
                 {"runs", std::move(rows)},
-                {"all_met", checks.all_met()}};
+                {"all_met", checks.all_met()},
+                {"handling", handling_json(handling, args.options.handling)}};
     require_finite(result, "");
     out << result.dump(2) << "\n";
     return;
@@ -228,10 +261,12 @@ void print_check_only(std::ostream& out, const FitCapArgs& args, const std::stri
   }
   out << fmt::format("  weakened cap (cuts {:.3g} mm deeper): margin at 35 m/s {:.4g} J\n",
                      options.weakened_extra_cut_m * 1e3, checks.weakened_margin_35_J);
+  print_handling(out, handling, args.options.handling);
 }
 
 void print_text(std::ostream& out, const json& record, const Soil& soil, const Imitator& imitator,
-                const CapCalibration& cal, const std::string& out_file) {
+                const CapCalibration& cal, const CapCalibrationOptions& cal_options,
+                const std::string& out_file) {
   const json& inputs = record["inputs"];
   const json& law = record["law"];
   const json& opt = record["optimizer"];
@@ -279,6 +314,7 @@ void print_text(std::ostream& out, const json& record, const Soil& soil, const I
         cal.cap.energy_threshold_J);
 
   print_checks(out, cal.checks, record["study_conditions"]["angle_deg"].get<double>());
+  print_handling(out, cal.handling, cal_options.handling);
 
   out << "\n[cap] table to paste into the imitator TOML (replacing its [cap] table):\n\n";
   out << cap_toml(record["cap"], out_file, record["created_utc"].get<std::string>());
@@ -295,6 +331,11 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
   validate(args);
   const std::string soil_file = soil_file_or_default(args.soil_file);
   const std::string imitator_file = imitator_file_or_default(args.imitator_file);
+  if (args.pareto) {
+    if (args.check_only) bad_option("--check", "not with --pareto", "--check");
+    run_fit_cap_pareto(args, soil_file, imitator_file, out);
+    return;
+  }
   const std::string out_file = args.out_file.empty() ? default_cap_fit_file() : args.out_file;
   if (args.check_only && !args.out_file.empty())
     bad_option("--out", "no --out with --check (nothing is written)", args.out_file);
@@ -362,24 +403,28 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
       {"study_conditions", json{{"angle_deg", args.options.checks.angle_deg},
                                 {"weakened_extra_cut_mm",
                                  in_file_units(args.options.checks.weakened_extra_cut_m, 1e-3)}}},
-      {"optimizer", json{{"global", "GN_CRS2_LM"},
-                         {"local", "LN_BOBYQA"},
-                         {"seed", args.options.seed},
-                         {"global_evaluations", args.options.global_evaluations},
-                         {"local_evaluations", args.options.local_evaluations},
-                         {"s1_weight", args.options.s1_weight},
-                         {"interior_margins", args.options.interior_margins},
-                         {"starts", args.options.starts},
-                         {"best_seed", cal.best_seed},
-                         {"start_objectives", cal.start_objectives},
-                         {"evaluations", cal.evaluations},
-                         {"result", cal.nlopt_result},
-                         {"objective", cal.objective}}},
+      {"optimizer",
+       json{{"global", "GN_CRS2_LM"},
+            {"local", "LN_BOBYQA"},
+            {"seed", args.options.seed},
+            {"global_evaluations", args.options.global_evaluations},
+            {"local_evaluations", args.options.local_evaluations},
+            {"s1_weight", args.options.s1_weight},
+            {"interior_margins", args.options.interior_margins},
+            {"starts", args.options.starts},
+            {"handling_no_crush_speed_mps", args.options.handling.no_crush_speed_mps},
+            {"handling_initiation_limit_mps", args.options.handling.initiation_limit_mps},
+            {"best_seed", cal.best_seed},
+            {"start_objectives", cal.start_objectives},
+            {"evaluations", cal.evaluations},
+            {"result", cal.nlopt_result},
+            {"objective", cal.objective}}},
       {"free_constants", std::move(free_constants)},
       {"cap", cap_json(cal.cap)},
       {"study_checks", std::move(checks)},
       {"runs", std::move(runs)},
       {"all_met", cal.checks.all_met()},
+      {"handling", handling_json(cal.handling, args.options.handling)},
   };
   require_finite(record, "");
   write_file_atomically(out_file, record.dump(2) + "\n");
@@ -388,7 +433,7 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
     out << record.dump(2) << "\n";
     return;
   }
-  print_text(out, record, soil, imitator, cal, out_file);
+  print_text(out, record, soil, imitator, cal, args.options, out_file);
 }
 
 void add_fit(CLI::App& app, const Invocation& invocation) {
@@ -437,6 +482,31 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
              "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
       ->capture_default_str()
       ->type_name("W");
+  add_option(*sub, "--handling-speed", a.options.handling.no_crush_speed_mps,
+             "Handling constraint of the fit: no crush at an impact at this speed into the "
+             "soil (5 m/s: a 1.3 m drop; 0: off)")
+      ->capture_default_str()
+      ->type_name("M/S");
+  add_option(*sub, "--initiation-limit", a.options.handling.initiation_limit_mps,
+             "Handling constraint of the fit: no initiation below this impact speed, checked "
+             "at 0.6 and 0.9 of it (0: off)")
+      ->capture_default_str()
+      ->type_name("M/S");
+  sub->add_flag("--pareto", a.pareto,
+                "No fit, no record: search the cap's free constants for the Pareto front of "
+                "the S1-S6 misses under the handling constraint (Latin hypercube screen "
+                "seeded by --seed, then LN_BOBYQA refinements); written to --out if given");
+  add_option(*sub, "--pareto-samples", a.pareto_samples, "Points of the --pareto screen")
+      ->capture_default_str()
+      ->type_name("N");
+  add_option(*sub, "--pareto-refinements", a.pareto_refinements,
+             "Local refinements of --pareto (weighted sums emphasising S1..S6, all alike)")
+      ->capture_default_str()
+      ->type_name("N");
+  add_option(*sub, "--pareto-local-evals", a.pareto_local_evaluations,
+             "Evaluation budget of each --pareto refinement")
+      ->capture_default_str()
+      ->type_name("N");
   sub->add_flag("--interior-margins", a.options.interior_margins,
                 "Aim inside S2, S4, S5, S6 by a margin (robust, not met by round-off)");
   sub->add_flag("--check", a.check_only,

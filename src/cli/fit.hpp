@@ -32,6 +32,13 @@ struct FitCapArgs {
   /// --check: no fit and no record; evaluate S1-S6 for the imitator's [cap] as given and
   /// print them with the massless-face energy ceiling (cap_calibration.hpp) per velocity.
   bool check_only = false;
+  /// --pareto: no fit and no record; the Pareto front of the S1-S6 misses over the cap's
+  /// free constants under the handling constraint (cap_pareto.hpp), seeded by --seed,
+  /// written as JSON to --out only when --out is given.
+  bool pareto = false;
+  int pareto_samples = 512;            ///< --pareto-samples
+  int pareto_refinements = 14;         ///< --pareto-refinements
+  int pareto_local_evaluations = 120;  ///< --pareto-local-evals
 };
 
 /// The cap record written by default: default_fits_dir()/cap_trainer.json.
@@ -42,6 +49,11 @@ std::string default_cap_fit_file();
 /// record) to `out`. Bad input throws InputError / std::invalid_argument, a solver failure
 /// NumericalError. With check_only nothing is fitted or written.
 void run_fit_cap(const FitCapArgs& args, std::ostream& out);
+
+/// `soilpen fit cap --pareto` (fit_pareto.cpp): prints the front (text or JSON) and writes
+/// it to args.out_file when that is not empty.
+void run_fit_cap_pareto(const FitCapArgs& args, const std::string& soil_file,
+                        const std::string& imitator_file, std::ostream& out);
 
 enum class FitTarget { hydrostat, penetration, force };
 

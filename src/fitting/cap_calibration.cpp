@@ -1,10 +1,15 @@
 #include "soilpen/fitting/cap_calibration.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string_view>
 
+#include "cap_problem.hpp"
 #include "numerics/option_check.hpp"
 #include "soilpen/errors.hpp"
 #include "soilpen/fitting/fit.hpp"
@@ -36,6 +41,49 @@ double outside(double x, double lo, double hi) {
 double calibrated_threshold_J(double cap_energy_35_J) {
   if (std::isnan(cap_energy_35_J)) throw NumericalError("the cap energy at 35 m/s is NaN");
   return std::max(0.0, cap_energy_35_J);
+}
+
+void HandlingOptions::validate() const {
+  constexpr std::string_view type = "CapCalibrationOptions.handling";
+  detail::require_option(std::isfinite(no_crush_speed_mps) && no_crush_speed_mps >= 0, type,
+                         "no_crush_speed_mps", no_crush_speed_mps, "a speed >= 0 (0: off)");
+  detail::require_option(std::isfinite(initiation_limit_mps) && initiation_limit_mps >= 0, type,
+                         "initiation_limit_mps", initiation_limit_mps, "a speed >= 0 (0: off)");
+  for (double f : below_limit_fractions)
+    detail::require_option(f > 0 && f < 1, type, "below_limit_fractions", f, "fractions in (0, 1)");
+}
+
+double cap_crush_onset_speed_mps(const CapSpec& cap, const ResistanceLaw& law) {
+  const double area = 0.25 * std::numbers::pi * cap.face_diameter_m * cap.face_diameter_m;
+  const double ps = CapCrushLaw(cap).static_resistance_zone(0);
+  const double a = area * law.inertial_B * law.density_kg_m3, b = area * law.linear_Pa_s_per_m;
+  const double c = area * law.static_Pa - ps;
+  if (c >= 0) return 0;
+  if (a == 0) return b > 0 ? -c / b : std::numeric_limits<double>::infinity();
+  return (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
+}
+
+HandlingCheck evaluate_handling(const Imitator& imitator, const ResistanceLaw& law,
+                                const HandlingOptions& options, double angle_deg) {
+  if (!imitator.cap) throw std::invalid_argument("the handling check needs a cap");
+  HandlingCheck out;
+  out.crush_onset_mps = cap_crush_onset_speed_mps(*imitator.cap, law);
+  const double v_safe = options.no_crush_speed_mps;
+  if (v_safe > 0) out.violation += std::max(0.0, (v_safe - out.crush_onset_mps) / v_safe);
+  if (options.initiation_limit_mps > 0) {
+    const PenetrationModel model(imitator, law);
+    const double threshold = imitator.cap->initiation_threshold_J();
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double v = options.below_limit_fractions[i] * options.initiation_limit_mps;
+      const CapResult cap = *model.solve({v, angle_deg}).cap;
+      out.below_limit_mps[i] = v;
+      out.margin_below_J[i] = cap.margin_J;
+      out.initiated_below[i] = cap.initiated;
+      if (cap.initiated)
+        out.violation += 0.01 + (threshold > 0 ? std::max(0.0, cap.margin_J) / threshold : 1.0);
+    }
+  }
+  return out;
 }
 
 double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double V) {
@@ -146,56 +194,16 @@ double interior_shortfall(const StudyChecks& c) {
   return sum;
 }
 
-double weighted_violation(const StudyChecks& checks, const CapCalibrationOptions& options) {
+}  // namespace
+
+double calibration_objective(const StudyChecks& checks, const HandlingCheck& handling,
+                             const CapCalibrationOptions& options) {
   double sum = options.interior_margins ? interior_shortfall(checks) : 0.0;
   for (const StudyCheck& c : checks.checks)
     sum += (c.id == "S1" ? options.s1_weight : 1.0) * c.violation;
+  if (!handling.met()) sum += kInfeasiblePenalty + 10 * handling.violation;
   return sum;
 }
-
-struct CalibrationProblem {
-  const Imitator* base;
-  const ResistanceLaw* law;
-  const CapCalibrationOptions* options;
-
-  // x = (collapse coefficient, face diameter mm, zone strokes mm x3, zone thicknesses mm x3)
-  CapSpec spec_for(const std::vector<double>& x) const {
-    CapSpec spec = *base->cap;
-    spec.collapse_coefficient = x[0];
-    spec.face_diameter_m = x[1] * 1e-3;
-    for (int i = 0; i < 3; ++i) {
-      spec.zones[i].stroke_m = x[2 + i] * 1e-3;
-      spec.zones[i].thickness_m = x[5 + i] * 1e-3;
-      // The wall is a cylindrical cup behind the face: its zones share the face's diameter.
-      spec.zones[i].diameter_m = spec.face_diameter_m;
-    }
-    spec.stud_travel_threshold_m = std::min(spec.stud_travel_threshold_m, spec.total_stroke_m());
-    spec.stud.gap_m = std::min(spec.stud.gap_m, spec.total_stroke_m());
-    return spec;
-  }
-
-  // The threshold is put where S5 wants it at 35 m/s: the cap energy there (cap_energy), or
-  // the stud's contact energy there (stud_contact; the file's threshold when the stud does
-  // not reach the capsule at 35 m/s, since a threshold of 0 would initiate on no contact).
-  Imitator imitator_for(const std::vector<double>& x) const {
-    Imitator imitator = *base;
-    imitator.cap = spec_for(x);
-    if (imitator.cap->criterion == InitiationCriterion::stud_contact) {
-      const TrajectoryResult r =
-          PenetrationModel(imitator, *law).solve({35, options->checks.angle_deg});
-      if (r.cap->criterion_energy_J > 0)
-        imitator.cap->stud.capsule_threshold_J = r.cap->criterion_energy_J;
-      return imitator;
-    }
-    imitator.cap->energy_threshold_J = 0;
-    const TrajectoryResult r =
-        PenetrationModel(imitator, *law).solve({35, options->checks.angle_deg});
-    imitator.cap->energy_threshold_J = calibrated_threshold_J(r.cap->energy_J);
-    return imitator;
-  }
-};
-
-}  // namespace
 
 void CapCalibrationOptions::validate() const {
   constexpr std::string_view type = "CapCalibrationOptions";
@@ -206,6 +214,7 @@ void CapCalibrationOptions::validate() const {
   detail::require_option(std::isfinite(s1_weight) && s1_weight >= 0, type, "s1_weight", s1_weight,
                          "a finite weight >= 0");
   detail::require_option(starts >= 1 && starts <= 1000, type, "starts", starts, "1 to 1000 starts");
+  handling.validate();
 }
 
 bool CapCalibrationOptions::valid() const {
@@ -216,29 +225,16 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
                              const CapCalibrationOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("calibrate_cap: the imitator has no cap");
   options.validate();
-  const CalibrationProblem problem{&imitator, &law, &options};
-  const double max_face_mm = 0.98 * imitator.diameter_m * 1e3;
+  const cap_detail::CalibrationProblem problem{&imitator, &law, &options};
   CapCalibration out;
-  out.free_names = {"collapse_coefficient", "face_diameter_mm",    "zone_stroke_mm[0]",
-                    "zone_stroke_mm[1]",    "zone_stroke_mm[2]",   "zone_thickness_mm[0]",
-                    "zone_thickness_mm[1]", "zone_thickness_mm[2]"};
-  // Thicknesses stay above the cut plus S6's extra cut, so the weakened cap exists.
-  const double min_t_mm =
-      1e3 * (imitator.cap->cut_depth_m + options.checks.weakened_extra_cut_m) + 0.05;
-  out.lower = {0.3, 15.0, 0.2, 0.2, 0.1, min_t_mm, min_t_mm, min_t_mm};
-  out.upper = {30.0, max_face_mm, 1.5, 1.5, 1.0, 2.0, 2.0, 2.0};
-  std::vector<double> x{imitator.cap->collapse_coefficient,
-                        std::clamp(imitator.cap->face_diameter_m * 1e3, 15.0, max_face_mm),
-                        std::clamp(imitator.cap->zones[0].stroke_m * 1e3, 0.2, 1.5),
-                        std::clamp(imitator.cap->zones[1].stroke_m * 1e3, 0.2, 1.5),
-                        std::clamp(imitator.cap->zones[2].stroke_m * 1e3, 0.1, 1.0)};
-  for (int i = 0; i < 3; ++i)
-    x.push_back(std::clamp(imitator.cap->zones[i].thickness_m * 1e3, min_t_mm, 2.0));
+  std::vector<FreeConstant> constants = cap_detail::cap_free_constants(imitator, options.checks);
+  for (const FreeConstant& c : constants) {
+    out.free_names.push_back(c.name);
+    out.lower.push_back(c.lower);
+    out.upper.push_back(c.upper);
+  }
   // Through the fitting core: GN_CRS2_LM (seeded) then LN_BOBYQA, the same bounds and
   // objective, stopping early when all six are met (total violation 0).
-  std::vector<FreeConstant> constants;
-  for (std::size_t j = 0; j < x.size(); ++j)
-    constants.push_back({out.free_names[j], x[j], out.lower[j], out.upper[j], 1.0});
   OptimizerOptions optimizer;
   optimizer.global = GlobalMethod::crs2_lm;
   optimizer.global_evaluations = options.global_evaluations;
@@ -247,7 +243,9 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
   optimizer.stop_value = 0;
   const Objective objective = [&](const std::vector<double>& values) {
     const Imitator candidate = problem.imitator_for(values);
-    return weighted_violation(evaluate_study_checks(candidate, law, options.checks), options);
+    return calibration_objective(
+        evaluate_study_checks(candidate, law, options.checks),
+        evaluate_handling(candidate, law, options.handling, options.checks.angle_deg), options);
   };
   OptimizationReport best_report;
   for (int start = 0; start < options.starts; ++start) {
@@ -261,14 +259,24 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
     }
     if (best_report.objective <= 0) break;  // all six met: no start can do better
   }
-  x = best_report.values;
+  const std::vector<double> x = best_report.values;
   const Imitator best = problem.imitator_for(x);
   out.cap = *best.cap;
   out.checks = evaluate_study_checks(best, law, options.checks);
-  out.objective = weighted_violation(out.checks, options);
+  out.handling = evaluate_handling(best, law, options.handling, options.checks.angle_deg);
+  out.objective = calibration_objective(out.checks, out.handling, options);
   out.nlopt_result =
       best_report.local_result.empty() ? best_report.global_result : best_report.local_result;
   out.free_values = x;
+  if (!out.handling.met()) {
+    throw NumericalError(fmt::format(
+        "fit cap: no cap found that meets the handling constraint (crush onset {:.4g} m/s, "
+        "wanted >= {:.4g}; initiation below {:.4g} m/s: {}); widen the search (--starts, "
+        "budgets) or start from a safe cap",
+        out.handling.crush_onset_mps, options.handling.no_crush_speed_mps,
+        options.handling.initiation_limit_mps,
+        out.handling.initiated_below[0] || out.handling.initiated_below[1] ? "yes" : "no"));
+  }
   return out;
 }
 

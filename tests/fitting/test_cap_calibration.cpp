@@ -1,10 +1,13 @@
 // Tests of the cap calibration itself (calibrate_cap, cap_calibration.hpp): the threshold it
 // derives from the cap energy at 35 m/s is never negative, also for a cap that just fails to
-// crush there (the S2-S6 fit with seeds 6 and 7 stopped on such a cap).
+// crush there (the S2-S6 fit with seeds 6 and 7 stopped on such a cap); the handling
+// constraint holds for every cap a fit returns; S6 is a term of the fit's objective.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 
 #include "cap_test_setup.hpp"
 #include "soilpen/fitting/cap_calibration.hpp"
@@ -58,6 +61,9 @@ TEST(CapCalibrationThreshold, ACapThatJustFailsToCrushAt35CalibratesWithAThresho
   options.local_evaluations = 0;
   options.s1_weight = 0.001;
   options.interior_margins = true;
+  // A threshold of 0 J initiates at every speed, which the handling constraint refuses (the
+  // fit would throw); this test is about the threshold alone.
+  options.handling.initiation_limit_mps = 0;
   int intact = 0, barely = 0;
   for (int i = 0; i <= 25; ++i) {
     const double k = 3.7534174 * (0.999 + 0.0001 * i);
@@ -79,6 +85,94 @@ TEST(CapCalibrationThreshold, ACapThatJustFailsToCrushAt35CalibratesWithAThresho
   // The scan crosses the onset: caps that barely crush and caps left intact.
   EXPECT_GT(intact, 0);
   EXPECT_GT(barely, 0);
+}
+
+// The handling constraint, constructed case: the S2-S6 cap (trainer_cap_s2s6.toml) crushes
+// from 2.45 m/s, and its fit with S1 weighted 0.001 (the S2-S6 calibration's weighting) on a
+// small budget (60 + 20 evaluations, seed 1) starts there. Without the constraint the fit
+// returns a cap that crushes at 5 m/s (measured: onset 3.9 m/s); with it the fit either
+// returns a cap whose onset is at or above 5 m/s, with zero crush and cap energy at 5 m/s (90
+// deg), or throws NumericalError; it never returns an unsafe cap. Every start that lands on
+// an unsafe cap scores above kInfeasiblePenalty.
+TEST(CapCalibrationHandling, AFitNeverReturnsACapThatCrushesAtFiveMetresPerSecond) {
+  const Imitator start = read_imitator(default_data_dir() / "imitators" / "trainer_cap_s2s6.toml");
+  const ResistanceLaw& law = test::derived_sand_law();
+  ASSERT_LT(cap_crush_onset_speed_mps(*start.cap, law), 5.0);  // the constructed case
+  CapCalibrationOptions options;
+  options.seed = 1;
+  options.global_evaluations = 60;
+  options.local_evaluations = 20;
+  options.s1_weight = 0.001;
+  CapCalibrationOptions unconstrained = options;
+  unconstrained.handling.no_crush_speed_mps = 0;
+  unconstrained.handling.initiation_limit_mps = 0;
+  const CapCalibration free_fit = calibrate_cap(start, law, unconstrained);
+  EXPECT_LT(cap_crush_onset_speed_mps(free_fit.cap, law), 5.0)
+      << "the unconstrained fit no longer ends on an unsafe cap: the case tests nothing";
+  try {
+    const CapCalibration cal = calibrate_cap(start, law, options);
+    EXPECT_TRUE(cal.handling.met());
+    EXPECT_LT(cal.objective, kInfeasiblePenalty);
+    EXPECT_GE(cal.handling.crush_onset_mps, 5.0);
+    Imitator fitted = start;
+    fitted.cap = cal.cap;
+    const TrajectoryResult r = PenetrationModel(fitted, law).solve({5.0, 90});
+    EXPECT_EQ(r.cap->crush_m, 0);
+    EXPECT_EQ(r.cap->energy_J, 0);
+    EXPECT_FALSE(r.cap->initiated);
+    std::printf("constrained fit: onset %.3f m/s, objective %.4g (unconstrained %.3f m/s, %.4g)\n",
+                cal.handling.crush_onset_mps, cal.objective,
+                cap_crush_onset_speed_mps(free_fit.cap, law), free_fit.objective);
+  } catch (const NumericalError& e) {
+    std::printf("constrained fit refused: %s\n", e.what());
+  }
+}
+
+// The onset speed is the root of A_f sigma_n(v) = (1 + mu_bc) P_1: the face force there
+// equals zone 1's static resistance to 1e-12, and the massless face crushes just above it,
+// not just below (1 % either side).
+TEST(CapCalibrationHandling, CrushOnsetIsWhereTheFaceForceReachesTheFirstZone) {
+  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer.toml");
+  const ResistanceLaw& law = test::derived_sand_law();
+  const double v = cap_crush_onset_speed_mps(*imitator.cap, law);
+  const double d = imitator.cap->face_diameter_m;
+  const double face = 0.25 * std::numbers::pi * d * d * law.normal_stress(v);
+  const double p1 = CapCrushLaw(*imitator.cap).static_resistance_zone(0);
+  EXPECT_NEAR(face, p1, 1e-12 * p1);
+  const PenetrationModel model(imitator, law);
+  EXPECT_EQ(model.solve({0.99 * v, 90}).cap->crush_m, 0);
+  EXPECT_GT(model.solve({1.01 * v, 90}).cap->crush_m, 0);
+  // The default cap meets the constraint (onset 7.72 m/s; no initiation at 21 and 31.5 m/s).
+  const HandlingCheck h = evaluate_handling(imitator, law, HandlingOptions{}, 80);
+  EXPECT_TRUE(h.met()) << h.violation;
+  EXPECT_FALSE(h.initiated_below[0]);
+  EXPECT_FALSE(h.initiated_below[1]);
+}
+
+// S6 is a fitted result: the objective is the sum of the six checks' violations (S1 by its
+// weight), so the default cap's S6 miss (-1.13 J at 35 m/s, violation 0.126) is in it, and
+// removing S6's violation lowers the objective by exactly that amount. The handling
+// penalty lifts an unsafe cap above every safe one.
+TEST(CapCalibrationObjective, SixIsATermOfTheObjective) {
+  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer.toml");
+  const ResistanceLaw& law = test::derived_sand_law();
+  const StudyChecks checks = evaluate_study_checks(imitator, law);
+  const HandlingCheck safe = evaluate_handling(imitator, law, HandlingOptions{}, 80);
+  const CapCalibrationOptions options;
+  const auto s6 = std::find_if(checks.checks.begin(), checks.checks.end(),
+                               [](const StudyCheck& c) { return c.id == "S6"; });
+  ASSERT_NE(s6, checks.checks.end());
+  ASSERT_GT(s6->violation, 0.05);  // the default misses S6
+  EXPECT_DOUBLE_EQ(calibration_objective(checks, safe, options), checks.total_violation());
+  StudyChecks without = checks;
+  for (StudyCheck& c : without.checks)
+    if (c.id == "S6") c.violation = 0;
+  EXPECT_NEAR(
+      calibration_objective(checks, safe, options) - calibration_objective(without, safe, options),
+      s6->violation, 1e-15);
+  HandlingCheck unsafe = safe;
+  unsafe.violation = 0.2;
+  EXPECT_GE(calibration_objective(without, unsafe, options), kInfeasiblePenalty);
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
 // The cap calibration records in fits/ are reproduced by the current build: each record's
-// fit (`soilpen fit cap` with the inputs, seed, budgets, starts, S1 weight and margins the
-// record names) is rerun in-process (calibrate_cap, what the command calls) and must give the
-// record's derived law, free constants, threshold and objective within 1e-9 relative. The
-// fit is deterministic for a build; any change of the forward model's numerics sends its
-// search elsewhere (fits/README.md), and this test says so: refit the record with its
-// command and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The
-// default record takes 8 starts, ~30 s of CPU: label `long` (this executable's).
+// fit (`soilpen fit cap` with the inputs, seed, budgets, starts, S1 weight, margins and
+// handling constraint the record names) is rerun in-process (calibrate_cap, what the command calls)
+// and must give the record's derived law, free constants, threshold and objective within 1e-9
+// relative. The fit is deterministic for a build; any change of the forward model's numerics sends
+// its search elsewhere (fits/README.md), and this test says so: refit the record with its command
+// and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The default record
+// takes 8 starts, ~30 s of CPU: label `long` (this executable's).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -55,6 +55,10 @@ void expect_record_reproduced(const std::string& name) {
   options.s1_weight = opt.value("s1_weight", 1.0);
   options.interior_margins = opt.value("interior_margins", false);
   options.starts = opt.value("starts", 1);
+  // A record without the handling keys predates the handling constraint: its fit ran
+  // without it (both parts off).
+  options.handling.no_crush_speed_mps = opt.value("handling_no_crush_speed_mps", 0.0);
+  options.handling.initiation_limit_mps = opt.value("handling_initiation_limit_mps", 0.0);
   const CapCalibration cal = calibrate_cap(imitator, law, options);
 
   EXPECT_TRUE(near(cal.objective, opt["objective"])) << name << " objective " << cal.objective;

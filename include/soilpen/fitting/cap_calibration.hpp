@@ -62,6 +62,41 @@ double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& 
 StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
                                   const StudyCheckOptions& options = {});
 
+/// Handling safety, a constraint of every fit (not one of the study's results): the cap must
+/// not crush at a handling impact (5 m/s, a drop of v^2/(2 g) = 1.27 m) and must not
+/// initiate below the study's 35 m/s limit. 0 switches a part off (the fits recorded before
+/// the constraint existed are reproduced with both 0: CapRecord).
+struct HandlingOptions {
+  double no_crush_speed_mps = 5;     ///< no crush at an impact at this speed (0: off)
+  double initiation_limit_mps = 35;  ///< no initiation below this speed (0: off)
+  /// Where "below the limit" is checked, as fractions of initiation_limit_mps: a cap whose
+  /// criterion grows with the impact speed (every cap the fits produced) cannot initiate
+  /// between them if it does not at them and at the limit, which S5 puts on the threshold.
+  std::array<double, 2> below_limit_fractions{0.6, 0.9};
+  /// Throws std::invalid_argument naming the wrong field.
+  void validate() const;
+};
+
+struct HandlingCheck {
+  /// The impact speed above which zone 1 crushes, v* with A_f sigma_n(v*) = (1 + mu_bc) P_1
+  /// (the massless face meets its highest force at the impact speed: sigma_n rises with the
+  /// speed and the body only slows); 0 when the static resistance R alone crushes it.
+  double crush_onset_mps = 0;
+  std::array<double, 2> below_limit_mps{};  ///< the speeds checked below the limit
+  std::array<double, 2> margin_below_J{};   ///< the criterion's margin there
+  std::array<bool, 2> initiated_below{};    ///< initiated there (a violation)
+  double violation = 0;  ///< 0 when met; > 0 a normalised distance from meeting it
+  bool met() const { return violation == 0; }
+};
+
+/// The crush onset speed of the cap's first zone on `law` (HandlingCheck::crush_onset_mps):
+/// the positive root of A_f (R + C v + B rho v^2) = (1 + mu_bc) P_1.
+double cap_crush_onset_speed_mps(const CapSpec& cap, const ResistanceLaw& law);
+
+/// Evaluates the handling constraint for the imitator's cap (runs at `angle_deg`).
+HandlingCheck evaluate_handling(const Imitator& imitator, const ResistanceLaw& law,
+                                const HandlingOptions& options, double angle_deg);
+
 /// The calibration's threshold from the cap energy at 35 m/s (S5's "on the limit"): that
 /// energy, but never below 0. Why: the cap energy is an integrated ODE state, and a cap that
 /// just fails to crush at 35 m/s ends a few 1e-12 J below 0 (within the solver's energy
@@ -92,10 +127,21 @@ struct CapCalibrationOptions {
   /// +25 % from 45 m/s, S6 gain >= 5 % of the threshold), so that a calibrated cap meets them
   /// robustly rather than by round-off at a bound. The checks keep the study's bounds.
   bool interior_margins = false;
+  /// Handling safety, a constraint: a cap that violates it scores kInfeasiblePenalty plus
+  /// its violation (above any cap that meets it, whatever their S1-S6 misses), and a fit
+  /// whose best cap still violates it throws NumericalError rather than return it.
+  HandlingOptions handling;
   /// Throws std::invalid_argument naming the wrong field, what it expects and its value.
   void validate() const;
   bool valid() const;
 };
+
+/// The fit's objective at a cap: the weighted S1-S6 violations (S1 by s1_weight, S2-S6 by 1;
+/// S6 a fitted result like the others), plus the interior margins' shortfall if asked, plus
+/// kInfeasiblePenalty + 10 x the handling violation when the handling constraint is violated.
+inline constexpr double kInfeasiblePenalty = 1000;
+double calibration_objective(const StudyChecks& checks, const HandlingCheck& handling,
+                             const CapCalibrationOptions& options);
 
 /// Free constants: collapse coefficient k, face diameter, the three zone strokes and
 /// thicknesses (the cut depth stays as given; the zone diameters follow the face, a
@@ -107,6 +153,7 @@ struct CapCalibrationOptions {
 struct CapCalibration {
   CapSpec cap;                           ///< the calibrated cap
   StudyChecks checks;                    ///< at the calibrated cap
+  HandlingCheck handling;                ///< at the calibrated cap (met, or the fit throws)
   double objective = 0;                  ///< the weighted violation at the calibrated cap
   int evaluations = 0;                   ///< of the objective, all starts
   std::uint32_t best_seed = 0;           ///< the seed of the start that was kept
