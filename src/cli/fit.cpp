@@ -129,10 +129,9 @@ void validate(const FitCapArgs& args) {
                       {{"global_evaluations", "--global-evals"},
                        {"local_evaluations", "--local-evals"},
                        {"s1_weight", "--s1-weight"},
-                       {"starts", "--starts"}});
-  validate_as_options(
-      args.options.handling, "CapCalibrationOptions.handling",
-      {{"no_crush_speed_mps", "--handling-speed"}, {"initiation_limit_mps", "--initiation-limit"}});
+                       {"starts", "--starts"},
+                       {"handling.no_crush_speed_mps", "--handling-speed"},
+                       {"handling.initiation_limit_mps", "--initiation-limit"}});
 }
 
 /// The handling constraint's figures (text).

@@ -381,4 +381,37 @@ TEST(FitCapCli, CheckEvaluatesTheGivenCapWithoutWriting) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// `fit cap --pareto`: no record unless --out; with --out the front as JSON (kind
+// cap_pareto_front, the search's figures, every point safe); bad search or handling options
+// exit 2 naming the option; --pareto with --check is refused.
+TEST(FitCapCli, ParetoWritesTheFrontOnlyWhereAsked) {
+  const TempDir dir;
+  const fs::path out = dir / "front.json";
+  const CliRun run =
+      run_cli({"fit", "cap", "--pareto", "--pareto-samples", "24", "--pareto-refinements", "1",
+               "--pareto-local-evals", "10", "--out", out.string()});
+  ASSERT_EQ(run.status, 0) << describe(run);
+  EXPECT_NE(run.out.find("non-dominated caps"), std::string::npos) << run.out;
+  const json front = parse(slurp(out), out.string());
+  EXPECT_EQ(front["kind"], "cap_pareto_front");
+  EXPECT_EQ(front["search"]["samples"], 24);
+  EXPECT_EQ(front["criterion"], "cap_energy");
+  ASSERT_FALSE(front["points"].empty());
+  for (const json& p : front["points"]) EXPECT_GE(p["crush_onset_mps"].get<double>(), 5.0);
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--pareto", "--pareto-samples", "0"},
+        std::vector<std::string>{"--pareto", "--pareto-local-evals", "0"},
+        std::vector<std::string>{"--handling-speed", "-1"},
+        std::vector<std::string>{"--initiation-limit", "nan"}}) {
+    std::vector<std::string> args{"fit", "cap", "--out", (dir / "x.json").string()};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const CliRun r = run_cli(args);
+    EXPECT_EQ(r.status, 2) << bad[bad.size() - 2] << "\n" << describe(r);
+    EXPECT_NE(r.err.find(bad[bad.size() - 2]), std::string::npos) << r.err;
+  }
+  const CliRun both = run_cli({"fit", "cap", "--pareto", "--check"});
+  EXPECT_EQ(both.status, 2) << describe(both);
+  EXPECT_FALSE(fs::exists(dir / "x.json"));
+}
+
 }  // namespace
