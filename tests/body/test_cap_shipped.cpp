@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cap_test_setup.hpp"
+#include "soilpen/fitting/cap_calibration.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 #include "soilpen/soil/soil_law.hpp"
@@ -24,7 +25,7 @@ namespace {
 using namespace soilpen;  // NOLINT(google-build-using-namespace)
 
 const std::vector<std::string> kCaps = {"trainer.toml", "trainer_cap_s1.toml",
-                                        "trainer_cap_s2s6.toml"};
+                                        "trainer_cap_s2s6.toml", "trainer_cap_s2s6_safe.toml"};
 
 Imitator shipped(const std::string& file) {
   return read_imitator(default_data_dir() / "imitators" / file);
@@ -110,6 +111,23 @@ TEST(ShippedCaps, DefaultCapIsIntactAfterAFiveMetrePerSecondImpact) {
   std::printf("trainer.toml at 5 m/s: face %.4g kN, zone 1 load %.4g kN, onset %.3f m/s\n",
               face_peak * 1e-3, CapCrushLaw(*imitator.cap).static_resistance_zone(0) * 1e-3,
               v_star);
+}
+
+// The caps of fits made under the handling constraint (trainer_cap_s2s6_safe.toml: onset
+// 6.24 m/s) are intact after a 5 m/s impact, at 90 and 45 deg, and meet the constraint as
+// the fit evaluates it (no initiation at 21 and 31.5 m/s either).
+TEST(ShippedCaps, ShippedCapsFromAConstrainedFitAreIntactAtFiveMetresPerSecond) {
+  const ResistanceLaw& law = test::derived_sand_law();
+  const Imitator imitator = shipped("trainer_cap_s2s6_safe.toml");
+  EXPECT_GE(cap_crush_onset_speed_mps(*imitator.cap, law), 6.0);
+  EXPECT_TRUE(evaluate_handling(imitator, law, HandlingOptions{}, 80).met());
+  const PenetrationModel model(imitator, law);
+  for (double angle : {90.0, 45.0}) {
+    const TrajectoryResult r = model.solve({5.0, angle});
+    EXPECT_EQ(r.cap->crush_m, 0) << angle << " deg";
+    EXPECT_EQ(r.cap->energy_J, 0) << angle << " deg";
+    EXPECT_FALSE(r.cap->initiated) << angle << " deg";
+  }
 }
 
 TEST(ShippedCaps, AThickerCapNeverCrushesMore) {

@@ -254,10 +254,10 @@ TEST(CapStudy, AnS1CapMeetsS1S3S4S5ButNotS2) {
 // The cap calibrated to S2-S6 (`soilpen fit cap --s1-weight 0.001 --interior-margins`,
 // fits/cap_trainer_s2s6.json, pasted into data/imitators/trainer_cap_s2s6.toml) meets S2,
 // S3, S4, S5 and S6 with the default soil, not S1 (and the file holds the record's cap).
-TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
+void expect_s2_to_s6_not_s1(const std::string& file, const std::string& record) {
+  SCOPED_TRACE(file);
   const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
-  const Imitator imitator =
-      read_imitator(default_data_dir() / "imitators" / "trainer_cap_s2s6.toml");
+  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / file);
   const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law);
   for (const StudyCheck& k : c.checks) EXPECT_EQ(k.met(), k.id != "S1") << k.id << " " << k.value;
   EXPECT_GE(c.energy_fraction_45, 0.005);  // S2
@@ -267,7 +267,7 @@ TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
   EXPECT_LE(std::abs(c.margin_J[0]), 0.1 * threshold);  // S5
   for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold);
 
-  std::ifstream in(std::filesystem::path(SOILPEN_SOURCE_DIR) / "fits" / "cap_trainer_s2s6.json");
+  std::ifstream in(std::filesystem::path(SOILPEN_SOURCE_DIR) / "fits" / record);
   const nlohmann::json cap = nlohmann::json::parse(in).at("cap");
   EXPECT_DOUBLE_EQ(imitator.cap->collapse_coefficient, cap.at("collapse_coefficient"));
   EXPECT_DOUBLE_EQ(imitator.cap->energy_threshold_J, cap.at("energy_threshold_J"));
@@ -276,6 +276,20 @@ TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
     EXPECT_DOUBLE_EQ(imitator.cap->zones[i].thickness_m * 1e3, cap.at("zone_thickness_mm")[i]);
     EXPECT_DOUBLE_EQ(imitator.cap->zones[i].stroke_m * 1e3, cap.at("zone_stroke_mm")[i]);
   }
+}
+
+TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
+  expect_s2_to_s6_not_s1("trainer_cap_s2s6.toml", "cap_trainer_s2s6.json");
+}
+
+// The same recipe under the handling constraint (`soilpen fit cap --s1-weight 0.001
+// --interior-margins --starts 8`, fits/cap_trainer_s2s6_safe.json, pasted into
+// data/imitators/trainer_cap_s2s6_safe.toml) meets S2-S6 too, not S1, and does not crush at
+// 5 m/s (the test ShippedCaps.ShippedCapsFromAConstrainedFitAreIntactAtFiveMetresPerSecond).
+// Measured: S2 0.61 %, S4 spread 0.162, S5 +66 % at 45 m/s, S6 +1.06 J (5 % of the
+// threshold's 0.2 would be 0.59 J), the crush ending after 4.2-7.4 mm.
+TEST(CapStudy, CapCalibratedToS2ToS6UnderTheHandlingConstraintMeetsThemNotS1) {
+  expect_s2_to_s6_not_s1("trainer_cap_s2s6_safe.toml", "cap_trainer_s2s6_safe.json");
 }
 
 }  // namespace

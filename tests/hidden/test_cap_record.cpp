@@ -82,4 +82,8 @@ TEST(CapRecord, S2ToS6CalibrationIsReproducedByItsCommand) {
   expect_record_reproduced("cap_trainer_s2s6.json");
 }
 
+TEST(CapRecord, S2ToS6CalibrationUnderTheHandlingConstraintIsReproducedByItsCommand) {
+  expect_record_reproduced("cap_trainer_s2s6_safe.json");
+}
+
 }  // namespace
