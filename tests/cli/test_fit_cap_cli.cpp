@@ -414,4 +414,17 @@ TEST(FitCapCli, ParetoWritesTheFrontOnlyWhereAsked) {
   EXPECT_FALSE(fs::exists(dir / "x.json"));
 }
 
+// A fit whose best cap violates the handling constraint fails rather than return it: no cap
+// within the bounds has its crush onset at 1000 m/s (the default's is 7.72 m/s), so the fit
+// exits 1 naming the constraint and writes no record.
+TEST(FitCapCli, AFitThatFindsNoSafeCapFailsAndWritesNothing) {
+  const TempDir dir;
+  const fs::path out = dir / "cap.json";
+  const CliRun run = run_cli({"fit", "cap", "--handling-speed", "1000", "--global-evals", "5",
+                              "--local-evals", "0", "--out", out.string()});
+  EXPECT_EQ(run.status, 1) << describe(run);
+  EXPECT_NE(run.err.find("handling constraint"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
