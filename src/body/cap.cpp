@@ -54,6 +54,7 @@ const char* CapSpec::invalid_reason() const {
   if (!(std::isfinite(stud_travel_threshold_m) && stud_travel_threshold_m >= 0 &&
         stud_travel_threshold_m <= total_stroke_m()))
     return "stud travel threshold must be in [0, total stroke]";
+  if (!(std::isfinite(face_mass_kg) && face_mass_kg >= 0)) return "face mass must be >= 0";
   if (criterion == InitiationCriterion::stud_contact) {
     if (stud_travel_threshold_m != 0)
       return "stud travel threshold belongs to criterion cap_energy (stud_contact: the gap)";

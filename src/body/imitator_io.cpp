@@ -149,13 +149,27 @@ void read_criterion(const TableReader& cap, CapSpec& spec, double total_stroke_m
 
 /// The [cap] table: the detonator cap's geometry, material and initiation criterion (see
 /// include/soilpen/body/cap.hpp and data/imitators/README.md). Lengths in mm, stresses in MPa.
-CapSpec read_cap(const TableReader& cap, double body_diameter_mm) {
-  cap.reject_unknown_keys(
-      {"face_diameter_mm", "zone_thickness_mm", "zone_diameter_mm", "zone_stroke_mm",
-       "cut_depth_mm", "collapse_coefficient", "yield_stress_MPa", "tangent_modulus_MPa",
-       "youngs_modulus_MPa", "representative_plastic_strain", "cowper_symonds_D_per_s",
-       "cowper_symonds_q", "friction_body_cap", "energy_threshold_J", "stud_travel_threshold_mm",
-       "criterion", "stud_mass_g", "stud_gap_mm", "capsule_threshold_J"});
+CapSpec read_cap(const TableReader& cap, double body_diameter_mm, double body_mass_kg) {
+  cap.reject_unknown_keys({"face_diameter_mm",
+                           "zone_thickness_mm",
+                           "zone_diameter_mm",
+                           "zone_stroke_mm",
+                           "cut_depth_mm",
+                           "collapse_coefficient",
+                           "yield_stress_MPa",
+                           "tangent_modulus_MPa",
+                           "youngs_modulus_MPa",
+                           "representative_plastic_strain",
+                           "cowper_symonds_D_per_s",
+                           "cowper_symonds_q",
+                           "friction_body_cap",
+                           "energy_threshold_J",
+                           "stud_travel_threshold_mm",
+                           "criterion",
+                           "stud_mass_g",
+                           "stud_gap_mm",
+                           "capsule_threshold_J",
+                           "face_mass_g"});
   const auto within_body = [body_diameter_mm](double v) { return v > 0 && v <= body_diameter_mm; };
   const std::string within_body_text = fmt::format(
       "a finite number > 0 in mm, <= the body diameter diameter_mm = {}", body_diameter_mm);
@@ -212,6 +226,13 @@ CapSpec read_cap(const TableReader& cap, double body_diameter_mm) {
   // Equal to the total stroke (to rounding) must stay within it after the conversion to m.
   spec.stud_travel_threshold_m = std::min(stud_mm * kMm, spec.total_stroke_m());
   read_criterion(cap, spec, total_stroke_mm);
+  const double mass_g = body_mass_kg * 1e3;
+  spec.face_mass_kg = cap.optional_number(
+      "face_mass_g",
+      fmt::format("a finite face mass >= 0 in g, below the imitator's mass_kg = {:g} kg (0: the "
+                  "massless face)",
+                  body_mass_kg),
+      [mass_g](double v) { return v >= 0 && v < mass_g; }, 0.0, 1e-3);
 
   if (const char* why = spec.invalid_reason()) {
     throw InputError(cap.file(), cap.line(), "cap", fmt::format("a valid [cap] table ({})", why));
@@ -342,7 +363,7 @@ Imitator read_imitator(const fs::path& path) {
   check_nose_fits(root, nose, imitator);
 
   if (const toml::table* cap = root.optional_table("cap")) {
-    imitator.cap = read_cap(root.sub(*cap, "cap"), diameter_mm);
+    imitator.cap = read_cap(root.sub(*cap, "cap"), diameter_mm, imitator.mass_kg);
   }
   if (const toml::table* drag = root.optional_table("drag")) {
     imitator.drag = read_drag(root.sub(*drag, "drag"));

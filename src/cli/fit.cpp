@@ -89,6 +89,8 @@ json cap_json(const CapSpec& cap) {
       {"energy_threshold_J", cap.energy_threshold_J},
       {"stud_travel_threshold_mm", in_file_units(cap.stud_travel_threshold_m, mm)},
   };
+  // The face mass only where it is set (the massless face's records unchanged).
+  if (cap.face_mass_kg > 0) j["face_mass_g"] = in_file_units(cap.face_mass_kg, 1e-3);
   // The stud-capsule criterion's keys only where it is used (the default's record unchanged).
   if (cap.criterion == InitiationCriterion::stud_contact) {
     j["criterion"] = to_string(cap.criterion);

@@ -52,7 +52,7 @@ void TrajectorySolve::note_face_peak(double t, double path, double face) {
 
 // Samples inside (t_, t_end] from the integrator's interpolant.
 void TrajectorySolve::sample_interpolant(const detail::OdeSolver& solver, double t_end) {
-  double ys[5];
+  double ys[kMaxState];
   for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
        ts += dt_) {
     solver.interpolate(ts, ys);
@@ -63,14 +63,17 @@ void TrajectorySolve::sample_interpolant(const detail::OdeSolver& solver, double
 
 // The last sample: the stop itself, unless it falls on the sampling grid.
 void TrajectorySolve::record_stop_sample() {
-  if (reason_ == StopReason::at_rest) y_end_[kSpeed] = 0;  // the root, not its round-off
+  if (reason_ == StopReason::at_rest) {  // the root, not its round-off
+    y_end_[kSpeed] = 0;
+    if (cap_ && cap_->inertial() && !face_sliding_) y_end_[kFaceSpeed] = 0;  // moves with it
+  }
   if (!sampling_ || !(t_ > t_samples_.back() + 1e-6 * dt_)) return;
   record(t_, y_end_);
   // At rest the soil still holds the body with its static strength: the force's limit
   // as v -> 0+, not the zero of v = 0 exactly.
   if (reason_ == StopReason::at_rest) {
-    double y_rest[5];
-    std::copy(y_end_, y_end_ + 5, y_rest);
+    double y_rest[kMaxState];
+    std::copy(y_end_, y_end_ + n_, y_rest);
     y_rest[kSpeed] = std::numeric_limits<double>::min();
     force_samples_.back() = total_force(y_rest);
   }
@@ -91,6 +94,11 @@ void TrajectorySolve::assemble() {
   result.final_kinetic_energy_J = 0.5 * mass_ * y_end_[kSpeed] * y_end_[kSpeed];
   result.soil_work_J = y_end_[kWork];
   result.gravity_work_J = mass_ * drive_ * (result.path_m + crush_end);  // the body's travel
+  if (cap_ && cap_->inertial()) {  // the face travels the path, the body path + crush
+    const double u = y_end_[kFaceSpeed], v = y_end_[kSpeed];
+    result.final_kinetic_energy_J = 0.5 * (cap_->body_mass * v * v + cap_->face_mass * u * u);
+    result.gravity_work_J -= cap_->face_mass * drive_ * crush_end;
+  }
   const double cap_energy = cap_ ? y_end_[kCapEnergy] : 0.0;
   result.energy_balance_rel_error =
       std::abs(result.impact_energy_J + result.gravity_work_J - result.soil_work_J - cap_energy -

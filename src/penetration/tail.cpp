@@ -73,6 +73,8 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
   double area = 0;  // flat area loaded with sigma_n(v) at full speed
   double g[3];      // load moments of the wetted nose surface
   if (cap_) {
+    // Inertial face: the face's speed is a state the tail does not carry; the integrator runs.
+    if (cap_->inertial()) return false;
     const double body_wet = y[kPath] - (cap_->stroke - y[kCrush]);
     if (!embedded_now && !(body_wet >= nose_length_ - cap_->face_station)) return false;
     const int zone = zone_mode_;
@@ -116,7 +118,7 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
     double T = tail.flow_parameter(tau);
     double v = tail.speed_after(v0, T), z = z0 + tail.path_gain(v0, T, tau);
     const double T_dt = tail.flow_parameter(dt_);
-    double ys[5];
+    double ys[kMaxState];
     while (true) {
       fill(v, z, ys);
       record(ts, ys);
@@ -130,7 +132,7 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
   const double tau1 = t1 - t0;
   const double T1 = stops ? T_stop : tail.flow_parameter(tau1);
   const double v1 = stops ? v_stop_ : tail.speed_after(v0, T1);
-  double y1[5];
+  double y1[kMaxState];
   fill(v1, z0 + tail.path_gain(v0, T1, tau1), y1);
   std::copy(y1, y1 + n_, y);
   t_ = t1;

@@ -118,8 +118,12 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
     throw std::invalid_argument(
         "stop velocity 0 needs a law with static strength (R > 0): without it the body never "
         "comes to rest");
-  if (options.use_cap && model.imitator().cap) cap_.emplace(*model.imitator().cap, nose_);
-  n_ = cap_ ? 5 : 3;
+  if (options.use_cap && model.imitator().cap) {
+    if (!(model.imitator().cap->face_mass_kg < mass_))
+      throw std::invalid_argument("cap: face mass must be below the imitator's mass");
+    cap_.emplace(*model.imitator().cap, nose_, mass_);
+  }
+  n_ = !cap_ ? 3 : cap_->inertial() ? 6 : 5;
 
   result_.impact_velocity_mps = impact.velocity_mps;
   result_.impact_angle_deg = impact.angle_deg;
@@ -145,6 +149,13 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
   const double energy_floor = 1e-9 * std::max(1.0, result_.impact_energy_J);
   ode_.abs_tol = {1e-9, 1e-9, energy_floor, 1e-12, energy_floor};
   y0_[kSpeed] = impact.velocity_mps;
+  if (cap_ && cap_->inertial()) {
+    ode_.abs_tol.push_back(1e-9);  // the face's speed, as the body's
+    y0_[kFaceSpeed] = impact.velocity_mps;
+    // The face meets the soil at the body's speed: it slides from the start when the wall's
+    // share of the soil force exceeds the first zone's static load.
+    face_sliding_ = cap_forces(y0_).wall > cap_->law.static_resistance_zone(0);
+  }
 
   // Fixed-rate samples for the CFC filter (and the history).
   dt_ = 1.0 / options.sample_rate_hz;
@@ -152,7 +163,7 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
   record(0.0, y0_);
   peak_ = force_samples_.back();
   if (cap_) note_face_peak(0.0, y0_[kPath], face_samples_.back());
-  std::copy(y0_, y0_ + 5, y_end_);
+  std::copy(y0_, y0_ + kMaxState, y_end_);
 }
 
 TrajectoryResult TrajectorySolve::run() {

@@ -16,13 +16,16 @@ namespace soilpen::trajectory_detail {
 // them bit-identically (the state there is constant to round-off from then on anyway).
 bool TrajectorySolve::check_cap_settled(const double* y) {
   if (!cap_ || cap_settled_) return false;
+  // An inertial face that slides still crushes; together, its wall carries at most
+  // A_f sigma_n(v) (cap.hpp), so the massless face's test below is a bound for it too.
+  if (face_sliding_) return false;
   const int zone = zone_mode_;
   if (zone < 3 &&
       cap_->face_area * law_.normal_stress(y[kSpeed]) > cap_->law.static_resistance_zone(zone))
     return false;  // still crushing
   // The least force of every later state: the stop velocity (its limit v -> 0+ for a stop
   // at rest), the nose wetted as now; the cap does not crush at that speed either.
-  double y_low[5];
+  double y_low[kMaxState];
   std::copy(y, y + n_, y_low);
   y_low[kSpeed] = std::max(v_stop_, std::numeric_limits<double>::min());
   const CapForces low = cap_forces(y_low);
@@ -33,11 +36,39 @@ bool TrajectorySolve::check_cap_settled(const double* y) {
   return true;
 }
 
+// The inertial face's events (cap.hpp), after the zone's update. Bottoming out: the face,
+// still sliding at v_c = v - u, strikes the body, a perfectly plastic impact: the common
+// speed (M_b v + m_f u)/M conserves the momentum, and the kinetic energy lost,
+// 1/2 m_f M_b/M v_c^2, is dissipated in the cap. The crush stops (v - u reaches 0): face and
+// body move together from here at their common speed (equal to round-off), unless the wall's
+// N still exceeds the zone's static load. The crush starts (N reaches the static load): the
+// face slides from here.
+void TrajectorySolve::inertial_event(const detail::OdeStep& step) {
+  double* y = y_end_;
+  const double v = y[kSpeed], u = y[kFaceSpeed];
+  const double common = (cap_->body_mass * v + cap_->face_mass * u) / mass_;
+  if (zone_mode_ >= 3) {
+    if (!face_sliding_) return;  // bottomed out before: the face moves with the body
+    if (v > u) y[kCapEnergy] += 0.5 * cap_->reduced_mass * (v - u) * (v - u);
+    y[kSpeed] = y[kFaceSpeed] = common;
+    face_sliding_ = false;
+    return;
+  }
+  if (face_sliding_ && step.root_direction[5] < 0) {
+    y[kSpeed] = y[kFaceSpeed] = common;
+    face_sliding_ = false;
+    face_sliding_ = cap_forces(y).wall > cap_->law.static_resistance_zone(zone_mode_);
+  } else if (!face_sliding_ && step.root_direction[5] > 0) {
+    y[kFaceSpeed] = v;
+    face_sliding_ = true;
+  }
+}
+
 // The peak force and Newton's first crush-rate guess at a step end.
 void TrajectorySolve::note_step_end(const double* y) {
   if (cap_) {
     const CapForces f = cap_forces(y);
-    if (f.crush_rate > 0) crush_guess_ = f.crush_rate;
+    if (f.crush_rate > 0 && !cap_->inertial()) crush_guess_ = f.crush_rate;
     peak_ = std::max(peak_, f.face + f.body);
     note_face_peak(t_, y[kPath], f.face);
   } else {
@@ -113,7 +144,9 @@ bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y,
   if (cap_ && step.root_direction[7] > 0 && !cap_result_.stud_reached_capsule) {
     // The crush rate just before the stud meets the capsule (in the zone ending here).
     const int zone = std::min(2, std::max(0, cap_->law.zone_at(y_end_[kCrush] - 1e-15)));
-    cap_result_.stud_velocity_mps = crush_rate(*cap_, law_, zone, y_end_[kSpeed]);
+    cap_result_.stud_velocity_mps = cap_->inertial()
+                                        ? y_end_[kSpeed] - y_end_[kFaceSpeed]
+                                        : crush_rate(*cap_, law_, zone, y_end_[kSpeed]);
     cap_result_.stud_reached_capsule = true;
   }
   if (cap_) {
@@ -129,7 +162,10 @@ bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y,
     // Crushing ends when the soil force on the face falls below the zone's static load
     // (inside a zone, or at the end of one because the next is stronger), or when the
     // cap bottoms out: the body's travel then is where the cap was done.
-    const bool stops_at_zone_end = zone_mode_ != previous_zone && zone_mode_ < 3 &&
+    if (cap_->inertial()) inertial_event(step);
+    // (An inertial face slides on into the next zone: its stop is the root of v - u.)
+    const bool stops_at_zone_end = !cap_->inertial() && zone_mode_ != previous_zone &&
+                                   zone_mode_ < 3 &&
                                    cap_->face_area * law_.normal_stress(y_end_[kSpeed]) <=
                                        cap_->law.static_resistance_zone(zone_mode_);
     if (step.root_direction[5] < 0 || step.root_direction[4] > 0 || stops_at_zone_end)
@@ -151,7 +187,7 @@ bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y,
   // steps per restart).
   detail::OdeOptions restart = ode_;
   restart.initial_step = (cap_ ? 1.0 : 0.5) * solver.last_step();
-  if (cap_) {  // the crush rate jumps at a zone end: Newton's first guess from here
+  if (cap_ && !cap_->inertial()) {  // the crush rate jumps at a zone end: Newton's guess
     const double rate = cap_forces(y_end_).crush_rate;
     if (rate > 0) crush_guess_ = rate;
   }

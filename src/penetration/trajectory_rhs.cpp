@@ -9,13 +9,16 @@
 
 namespace soilpen::trajectory_detail {
 
-CapCoupling::CapCoupling(const CapSpec& spec, const NoseGeometry& nose)
+CapCoupling::CapCoupling(const CapSpec& spec, const NoseGeometry& nose, double mass)
     : law(spec),
       face_area(0.25 * std::numbers::pi * spec.face_diameter_m * spec.face_diameter_m),
       face_station(nose.station_at_radius(0.5 * spec.face_diameter_m)),
       body_disc_area(face_station == 0 ? std::max(0.0, nose.tip_disc_area_m2() - face_area) : 0.0),
       stroke(spec.total_stroke_m()),
-      stud_travel(spec.stud_travel_m()) {
+      stud_travel(spec.stud_travel_m()),
+      face_mass(spec.face_mass_kg),
+      body_mass(mass - spec.face_mass_kg),
+      reduced_mass(spec.face_mass_kg * (mass - spec.face_mass_kg) / mass) {
   nose.load_moments(face_station, face_station_moments);
 }
 
@@ -40,16 +43,30 @@ CapForces TrajectorySolve::cap_forces(const double* y) const {
   CapForces f;
   const double z = y[kPath], v = y[kSpeed], crush = y[kCrush];
   if (z < 0) return f;
-  CrushRateCache& cache = crush_cache_;
-  if (!(cache.zone == zone_mode_ && cache.v == v && cache.guess == crush_guess_))
-    cache = {zone_mode_, v, crush_guess_, crush_rate(*cap_, law_, zone_mode_, v, crush_guess_)};
-  f.crush_rate = cache.rate;
-  f.face = cap_->face_area * law_.normal_stress(v - f.crush_rate);
+  if (cap_->inertial()) {
+    // The face slides at u < v on the crushing wall, or moves with the body (u = v).
+    const double u = face_sliding_ ? y[kFaceSpeed] : v;
+    f.crush_rate = face_sliding_ ? v - u : 0.0;
+    f.face = cap_->face_area * law_.normal_stress(u);
+  } else {
+    CrushRateCache& cache = crush_cache_;
+    if (!(cache.zone == zone_mode_ && cache.v == v && cache.guess == crush_guess_))
+      cache = {zone_mode_, v, crush_guess_, crush_rate(*cap_, law_, zone_mode_, v, crush_guess_)};
+    f.crush_rate = cache.rate;
+    f.face = cap_->face_area * law_.normal_stress(v - f.crush_rate);
+  }
   const double body_wet = z - (cap_->stroke - crush);  // embedment behind the face station
   if (body_wet >= 0) {
     f.body = cap_->body_disc_area * law_.normal_stress(v) +
              nose_.axial_force_between(law_, cap_->face_station, cap_->face_station_moments,
                                        std::min(nose_length_, cap_->face_station + body_wet), v);
+  }
+  if (cap_->inertial()) {
+    // Sliding: the wall's crush resistance R(v_c) (v_c <= 0 only inside a trial step past the
+    // stop root: the static load). Together: N, from m_f (dv/dt - g_s) = N - A_f sigma_n(v)
+    // with M dv/dt = -(A_f sigma_n(v) + F_nose) + M g_s.
+    f.wall = face_sliding_ ? cap_->law.resistance(zone_mode_, f.crush_rate)
+                           : f.face - cap_->face_mass * (f.face + f.body) / mass_;
   }
   return f;
 }
@@ -78,7 +95,7 @@ double TrajectorySolve::total_force(const double* y) const {
 // the face may still crush as v -> 0+ (R A_f above the zone's static load), so that limit
 // is not a continuous continuation of the coupled rates (and the sweep's cap runs stop).
 int TrajectorySolve::rhs(const double* y_in, double* dy) const {
-  double y_rest[5];
+  double y_rest[kMaxState];
   const double* y = y_in;
   if (extend_past_rest_ && !(y_in[kSpeed] > 0)) {
     std::copy(y_in, y_in + n_, y_rest);
@@ -92,6 +109,10 @@ int TrajectorySolve::rhs(const double* y_in, double* dy) const {
     dy[kWork] = f * y_in[kSpeed];
     return 0;
   }
+  if (cap_->inertial()) {
+    inertial_rhs(y, dy);
+    return 0;
+  }
   const CapForces f = cap_forces(y);
   const double v = y_in[kSpeed], face_speed = v - f.crush_rate;
   dy[kPath] = face_speed;
@@ -100,6 +121,30 @@ int TrajectorySolve::rhs(const double* y_in, double* dy) const {
   dy[kCrush] = f.crush_rate;
   dy[kCapEnergy] = f.face * f.crush_rate;
   return 0;
+}
+
+// The inertial face (cap.hpp): sliding, the face and the body each under its own forces, the
+// wall's R between them; together, one rigid body. The soil work counts each force at the
+// speed of the surface it acts on, E_cap the wall's R at the crush rate.
+void TrajectorySolve::inertial_rhs(const double* y, double* dy) const {
+  const CapForces f = cap_forces(y);
+  const double v = y[kSpeed];
+  if (face_sliding_) {
+    const double u = y[kFaceSpeed], rate = v - u;
+    dy[kPath] = u;
+    dy[kSpeed] = -(f.wall + f.body) / cap_->body_mass + drive_;
+    dy[kWork] = f.face * u + f.body * v;
+    dy[kCrush] = rate;
+    dy[kCapEnergy] = f.wall * rate;
+    dy[kFaceSpeed] = (f.wall - f.face) / cap_->face_mass + drive_;
+    return;
+  }
+  dy[kPath] = v;
+  dy[kSpeed] = -(f.face + f.body) / mass_ + drive_;
+  dy[kWork] = (f.face + f.body) * v;
+  dy[kCrush] = 0;
+  dy[kCapEnergy] = 0;
+  dy[kFaceSpeed] = dy[kSpeed];
 }
 
 // Roots: 0 stop velocity; 1 full embedment of the nose (kink). With a cap: 2-4 the ends of
@@ -116,9 +161,16 @@ void TrajectorySolve::roots(const double* y, double* g) const {
   g[1] = body_wet - (nose_length_ - cap_->face_station);
   for (int i = 0; i < 3; ++i) g[2 + i] = crush - cap_->law.zone_end_m(i);
   const int zone = zone_mode_;
-  g[5] = zone < 3 ? cap_->face_area * law_.normal_stress(y[kSpeed]) -
-                        cap_->law.static_resistance_zone(zone)
-                  : -1.0;
+  if (cap_->inertial()) {
+    // Sliding: the crush rate falls to 0; together: the wall's N reaches the static load.
+    g[5] = zone >= 3       ? -1.0
+           : face_sliding_ ? y[kSpeed] - y[kFaceSpeed]
+                           : cap_forces(y).wall - cap_->law.static_resistance_zone(zone);
+  } else {
+    g[5] = zone < 3 ? cap_->face_area * law_.normal_stress(y[kSpeed]) -
+                          cap_->law.static_resistance_zone(zone)
+                    : -1.0;
+  }
   g[6] = body_wet;
   g[7] = crush - cap_->stud_travel;
 }
@@ -141,7 +193,9 @@ detail::OdeRoots TrajectorySolve::roots_function() const {
 detail::OdeSolver& TrajectorySolve::solver() const {
   thread_local detail::OdeSolver rigid_solver(3, 2, detail::OdeMethod::cvode_adams);
   thread_local detail::OdeSolver cap_solver(5, 8, detail::OdeMethod::arkode_erk_dormand_prince);
-  return cap_ ? cap_solver : rigid_solver;
+  thread_local detail::OdeSolver face_solver(6, 8, detail::OdeMethod::arkode_erk_dormand_prince);
+  if (!cap_) return rigid_solver;
+  return cap_->inertial() ? face_solver : cap_solver;
 }
 
 }  // namespace soilpen::trajectory_detail

@@ -185,7 +185,7 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
   auto unsupported = [&] {
     for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_}) h->resize(1);
     peak_ = force_samples_.front();
-    std::copy(y0_, y0_ + 5, y_end_);
+    std::copy(y0_, y0_ + kMaxState, y_end_);
     steps = 0;
     return EntryEnd::unsupported;
   };

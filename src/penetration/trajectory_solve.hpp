@@ -15,8 +15,10 @@
 
 namespace soilpen::trajectory_detail {
 
-// State: tip path z, body speed v, soil work W; with a cap also crush delta, cap energy E.
-enum { kPath = 0, kSpeed = 1, kWork = 2, kCrush = 3, kCapEnergy = 4 };
+// State: tip path z, body speed v, soil work W; with a cap also crush delta, cap energy E;
+// with an inertial face (CapSpec::face_mass_kg > 0) also the face's speed u.
+enum { kPath = 0, kSpeed = 1, kWork = 2, kCrush = 3, kCapEnergy = 4, kFaceSpeed = 5 };
+constexpr int kMaxState = 6;
 
 // The cap coupled to the nose (cap.hpp): the face is a flat disc at the tip; the body's nose
 // starts at the station where its radius is the face radius, (stroke - delta) behind the face.
@@ -28,14 +30,19 @@ struct CapCoupling {
   double stroke;
   double stud_travel;              // crush at which the stud reaches the capsule
   double face_station_moments[3];  // load moments G_k at face_station (fixed)
+  double face_mass;                // m_f (0: the massless face)
+  double body_mass;                // M_b = M - m_f behind the crushing wall
+  double reduced_mass;             // m_f M_b / M (the bottoming-out impact)
 
-  CapCoupling(const CapSpec& spec, const NoseGeometry& nose);
+  CapCoupling(const CapSpec& spec, const NoseGeometry& nose, double mass);
+  bool inertial() const { return face_mass > 0; }
 };
 
 struct CapForces {
   double crush_rate = 0;
-  double face = 0;  // soil force on the face (= what the cap transmits)
+  double face = 0;  // soil force on the face (massless: = what the cap transmits)
   double body = 0;  // soil force on the body's nose
+  double wall = 0;  // inertial face: the force the crushing wall carries (R or N)
 };
 
 // Massless face: A_f sigma_n(v - v_c) = resistance(zone, v_c) while crushing (v_c > 0).
@@ -55,6 +62,8 @@ class TrajectorySolve {
   double nose_force(double z, double v) const;
   double total_force(const double* y) const;
   int rhs(const double* y_in, double* dy) const;
+  void inertial_rhs(const double* y, double* dy) const;
+  void inertial_event(const detail::OdeStep& step);
   void roots(const double* y, double* g) const;
   detail::OdeRhs rhs_function() const;
   detail::OdeRoots roots_function() const;
@@ -95,6 +104,9 @@ class TrajectorySolve {
   // Cap mode: the zone being crushed (3: bottomed out), changed only at the zone-end roots,
   // so that the right-hand side is smooth between them (trajectory_rhs.cpp).
   int zone_mode_ = 0;
+  // Inertial face: whether the face slides on the crushing wall (v_c = v - u > 0), a mode
+  // changed only at the crush start/stop roots and at bottoming out, like zone_mode_.
+  bool face_sliding_ = false;
   // Newton's first guess for the crush rate: the rate at the last step end.
   double crush_guess_ = 0;
   // The last crush rate solved, by its arguments (zone, speed, first guess): the same state
@@ -108,7 +120,7 @@ class TrajectorySolve {
 
   TrajectoryResult result_;
   detail::OdeOptions ode_;
-  double y0_[5] = {0, 0, 0, 0, 0};
+  double y0_[kMaxState] = {0, 0, 0, 0, 0, 0};
   double dt_ = 0;
   std::vector<double> t_samples_, path_samples_, speed_samples_, force_samples_;
   std::vector<double> face_samples_, crush_samples_, cap_energy_samples_;
@@ -116,7 +128,7 @@ class TrajectorySolve {
   double peak_ = 0;
   double t_ = 0;
   bool off_grid_stop_sample_ = false;
-  double y_end_[5] = {0, 0, 0, 0, 0};
+  double y_end_[kMaxState] = {0, 0, 0, 0, 0, 0};
   StopReason reason_ = StopReason::t_max;
   bool cap_settled_ = false;
   double settled_crush_ = 0, settled_energy_ = 0;

@@ -547,6 +547,13 @@ TEST(Cli, BadCapValuesExitTwoNamingTheKey) {
        "cap.zone_stroke_mm[1]", "crush stroke > 0"},
       {"cut_depth_mm = 0.1 ", "cut_depth_mm = 0.7 ", "cap.cut_depth_mm",
        "less than every zone thickness"},
+      // The inertial face's mass: >= 0 and below the imitator's 3.2 kg.
+      {"stud_travel_threshold_mm = 0.0", "face_mass_g = -1.0", "cap.face_mass_g",
+       "face mass >= 0 in g"},
+      {"stud_travel_threshold_mm = 0.0", "face_mass_g = nan", "cap.face_mass_g",
+       "face mass >= 0 in g"},
+      {"stud_travel_threshold_mm = 0.0", "face_mass_g = 3200.0", "cap.face_mass_g",
+       "below the imitator's mass_kg = 3.2 kg"},
   };
   for (const Case& c : cases) {
     const std::string broken = replace(slurp(kCapFixtureToml), c.from, c.to);

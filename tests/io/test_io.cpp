@@ -820,6 +820,24 @@ TEST_F(IoTest, CapNegativeStudMass) {
                       "key 'cap.stud_mass_g'", "> 0 in g", "stud_contact"});
 }
 
+// The inertial face's mass (include/soilpen/body/cap.hpp): face_mass_g in g, optional (absent:
+// 0, the massless face), >= 0 and below the imitator's mass; a bad value names file, line, key.
+TEST_F(IoTest, CapFaceMassReadInSIAndChecked) {
+  const soilpen::Imitator plain = soilpen::read_imitator(write("p.toml", slurp(kCapFixtureToml)));
+  EXPECT_EQ(plain.cap->face_mass_kg, 0.0);
+  const std::string with = replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0",
+                                   "face_mass_g = 4.5");
+  EXPECT_DOUBLE_EQ(soilpen::read_imitator(write("w.toml", with)).cap->face_mass_kg, 4.5e-3);
+  for (const std::string value : {"-1.0", "nan", "inf", "3200.0"}) {
+    const std::string text = replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0",
+                                     "face_mass_g = " + value);
+    const fs::path file = write("im.toml", text);
+    expect_input_error([&] { soilpen::read_imitator(file); },
+                       {at_line(file, line_of(text, "face_mass_g = " + value)),
+                        "key 'cap.face_mass_g'", "face mass >= 0 in g", "mass_kg = 3.2"});
+  }
+}
+
 TEST_F(IoTest, CapNonPositiveCapsuleThreshold) {
   for (const std::string value : {"0.0", "-0.5"}) {
     const std::string text = stud_contact_cap("2.0", "1.2", value);

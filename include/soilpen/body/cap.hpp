@@ -31,11 +31,22 @@
 // sliding contact is of the order of the collapse load). Cap-soil friction (0.4) acts on the
 // nose surface through the imitator's friction coefficient.
 //
-// Dynamics (massless face). The face carries no inertia, so at every instant the soil force
-// on the face balances what the cap transmits: A_f sigma_n(v - v_c) = (1 + mu_bc) P(delta,
-// v_c) while it crushes at rate v_c = d(delta)/dt > 0; when A_f sigma_n(v) is below the
-// static load of the current zone the cap does not crush and transmits A_f sigma_n(v). This
-// keeps the ODE non-stiff (no face mass, no contact stiffness).
+// Dynamics (massless face, face_mass_kg = 0, the default). The face carries no inertia, so at
+// every instant the soil force on the face balances what the cap transmits: A_f sigma_n(v -
+// v_c) = (1 + mu_bc) P(delta, v_c) while it crushes at rate v_c = d(delta)/dt > 0; when A_f
+// sigma_n(v) is below the static load of the current zone the cap does not crush and transmits
+// A_f sigma_n(v). This keeps the ODE non-stiff (no face mass, no contact stiffness).
+//
+// Dynamics (inertial face, face_mass_kg = m_f > 0): the face and what rides on it ahead of the
+// crushing wall is a rigid mass m_f with its own speed u, part of the imitator's mass M (the
+// body behind the wall has M_b = M - m_f). While it crushes (v_c = v - u > 0)
+//     m_f du/dt = -A_f sigma_n(u) + R(v_c) + m_f g_s,   M_b dv/dt = -R(v_c) - F_nose + M_b g_s,
+// R = (1 + mu_bc) P_i (1 + (v_c/(4 R_i D))^(1/q)); when it does not, face and body move
+// together and the wall carries N = A_f sigma_n(v) - m_f (A_f sigma_n(v) + F_nose)/M, which
+// starts the crush when it exceeds the zone's static load. When the cap bottoms out with
+// v_c > 0 the face strikes the body (perfectly plastic: common speed by momentum) and the
+// lost 1/2 m_f M_b/M v_c^2 is dissipated in the cap (added to E_cap). Derivation and
+// validity: docs/physics.md (the cap section).
 //
 // Criterion, one of two (InitiationCriterion):
 //  - cap_energy (the default; the study's proposal): initiation when the energy dissipated
@@ -98,6 +109,9 @@ struct CapSpec {
   double stud_travel_threshold_m = 0;  ///< 0: energy criterion only
   InitiationCriterion criterion = InitiationCriterion::cap_energy;
   StudContact stud{};  ///< used with criterion stud_contact only
+  /// Mass of the face ahead of the crushing wall (the [cap] key face_mass_g); 0: the massless
+  /// face, whose crush rate is set by the quasi-static balance.
+  double face_mass_kg = 0;
 
   double total_stroke_m() const;
   /// The threshold of the criterion in use: energy_threshold_J or stud.capsule_threshold_J.
