@@ -4,6 +4,8 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <cmath>
@@ -13,6 +15,12 @@
 
 namespace soilpen::detail {
 
+namespace {
+bool is_cvode(OdeMethod method) {
+  return method == OdeMethod::cvode_adams || method == OdeMethod::cvode_bdf;
+}
+}  // namespace
+
 struct OdeSolver::Impl {
   SUNContext context = nullptr;
   void* cvode = nullptr;
@@ -20,6 +28,8 @@ struct OdeSolver::Impl {
   N_Vector abs_tol = nullptr;
   N_Vector work = nullptr;
   SUNNonlinearSolver nonlinear = nullptr;
+  SUNMatrix matrix = nullptr;        // cvode_bdf
+  SUNLinearSolver linear = nullptr;  // cvode_bdf
   OdeRhs rhs;
   OdeRoots roots;
   std::string last_error;
@@ -182,20 +192,22 @@ OdeSolver::OdeSolver(int dimension, int root_count, OdeMethod method, bool lean_
   impl_->abs_tol = N_VNew_Serial(dimension, impl_->context);
   impl_->work = N_VNew_Serial(dimension, impl_->context);
   if (method_ == OdeMethod::cvode_adams) impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);
-  if (!impl_->y || !impl_->abs_tol || !impl_->work ||
-      (method_ == OdeMethod::cvode_adams && !impl_->cvode))
+  if (method_ == OdeMethod::cvode_bdf) impl_->cvode = CVodeCreate(CV_BDF, impl_->context);
+  if (!impl_->y || !impl_->abs_tol || !impl_->work || (is_cvode(method_) && !impl_->cvode))
     throw NumericalError("CVODE: out of memory");
   impl_->root_info.assign(static_cast<std::size_t>(root_count), 0);
 }
 
 OdeSolver::~OdeSolver() {
   if (impl_->cvode) {
-    if (method_ == OdeMethod::cvode_adams)
+    if (is_cvode(method_))
       CVodeFree(&impl_->cvode);
     else
       ERKStepFree(&impl_->cvode);
   }
   if (impl_->nonlinear) SUNNonlinSolFree(impl_->nonlinear);
+  if (impl_->linear) SUNLinSolFree(impl_->linear);
+  if (impl_->matrix) SUNMatDestroy(impl_->matrix);
   if (impl_->y) N_VDestroy(impl_->y);
   if (impl_->abs_tol) N_VDestroy(impl_->abs_tol);
   if (impl_->work) N_VDestroy(impl_->work);
@@ -212,7 +224,7 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
     y[i] = y0[i];
     atol[i] = i < static_cast<int>(options.abs_tol.size()) ? options.abs_tol[i] : 1e-12;
   }
-  if (method_ != OdeMethod::cvode_adams) {
+  if (!is_cvode(method_)) {
     if (!impl_->initialised) {
       impl_->cvode = ERKStepCreate(Impl::rhs_trampoline, t0, impl_->y, impl_->context);
       if (!impl_->cvode) throw NumericalError("ERKStepCreate failed");
@@ -249,8 +261,16 @@ void OdeSolver::reset(double t0, const double* y0, OdeRhs rhs, OdeRoots roots,
     check(CVodeInit(mem, Impl::rhs_trampoline, t0, impl_->y), "CVodeInit", "");
     check(CVodeSetUserData(mem, impl_.get()), "CVodeSetUserData", "");
     check(CVodeSetErrHandlerFn(mem, Impl::error_handler, impl_.get()), "CVodeSetErrHandlerFn", "");
-    impl_->nonlinear = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->context);
-    check(CVodeSetNonlinearSolver(mem, impl_->nonlinear), "CVodeSetNonlinearSolver", "");
+    if (method_ == OdeMethod::cvode_bdf) {
+      // Newton's method (CVODE's default) on a dense Jacobian by difference quotients.
+      impl_->matrix = SUNDenseMatrix(dimension_, dimension_, impl_->context);
+      impl_->linear = SUNLinSol_Dense(impl_->y, impl_->matrix, impl_->context);
+      if (!impl_->matrix || !impl_->linear) throw NumericalError("CVODE: out of memory");
+      check(CVodeSetLinearSolver(mem, impl_->linear, impl_->matrix), "CVodeSetLinearSolver", "");
+    } else {
+      impl_->nonlinear = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->context);
+      check(CVodeSetNonlinearSolver(mem, impl_->nonlinear), "CVodeSetNonlinearSolver", "");
+    }
     if (root_count_ > 0)
       check(CVodeRootInit(mem, root_count_, Impl::root_trampoline), "CVodeRootInit", "");
     impl_->initialised = true;
@@ -272,7 +292,7 @@ OdeStep evolve(OdeMethod method, void* mem, N_Vector y, double t_out, std::vecto
   double t = 0;
   int flag = 0;
   bool root = false, tstop = false;
-  if (method == OdeMethod::cvode_adams) {
+  if (is_cvode(method)) {
     check(CVodeSetStopTime(mem, t_out), "CVodeSetStopTime", "");
     flag = CVode(mem, t_out, y, &t, CV_ONE_STEP);
     check(flag, "CVode", last_error);
@@ -305,7 +325,7 @@ const double* OdeSolver::state() const {
 }
 
 void OdeSolver::interpolate(double t, double* y) const {
-  if (method_ == OdeMethod::cvode_adams)
+  if (is_cvode(method_))
     check(CVodeGetDky(impl_->cvode, t, 0, impl_->work), "CVodeGetDky", impl_->last_error);
   else
     check(ERKStepGetDky(impl_->cvode, t, 0, impl_->work), "ERKStepGetDky", impl_->last_error);
@@ -315,7 +335,7 @@ void OdeSolver::interpolate(double t, double* y) const {
 
 double OdeSolver::last_step() const {
   double h = 0;
-  if (method_ == OdeMethod::cvode_adams)
+  if (is_cvode(method_))
     CVodeGetLastStep(impl_->cvode, &h);
   else
     ERKStepGetLastStep(impl_->cvode, &h);

@@ -16,6 +16,7 @@ namespace soilpen::detail {
 
 enum class OdeMethod {
   cvode_adams,
+  cvode_bdf,                  ///< stiff: BDF, Newton on a dense difference-quotient Jacobian
   arkode_erk,                 ///< Verner 8(5,6)
   arkode_erk_dormand_prince,  ///< Dormand-Prince 5(4), 7 stages (first same as last)
 };

@@ -40,9 +40,8 @@ bool TrajectorySolve::check_cap_settled(const double* y) {
 // still sliding at v_c = v - u, strikes the body, a perfectly plastic impact: the common
 // speed (M_b v + m_f u)/M conserves the momentum, and the kinetic energy lost,
 // 1/2 m_f M_b/M v_c^2, is dissipated in the cap. The crush stops (v - u reaches 0): face and
-// body move together from here at their common speed (equal to round-off), unless the wall's
-// N still exceeds the zone's static load. The crush starts (N reaches the static load): the
-// face slides from here.
+// body move together from here at their common speed (equal to round-off). The crush starts
+// (N reaches the static load): the face slides from here.
 void TrajectorySolve::inertial_event(const detail::OdeStep& step) {
   double* y = y_end_;
   const double v = y[kSpeed], u = y[kFaceSpeed];
@@ -55,9 +54,11 @@ void TrajectorySolve::inertial_event(const detail::OdeStep& step) {
     return;
   }
   if (face_sliding_ && step.root_direction[5] < 0) {
+    // The crush rate falls to 0 only where the wall's N is at most the static load (at v = u,
+    // d(v - u)/dt = (N - P_s) M/(m_f M_b), zero where N = P_s), so the face sticks; sliding on
+    // where N exceeds P_s by round-off would find this root again at once, without end.
     y[kSpeed] = y[kFaceSpeed] = common;
     face_sliding_ = false;
-    face_sliding_ = cap_forces(y).wall > cap_->law.static_resistance_zone(zone_mode_);
   } else if (!face_sliding_ && step.root_direction[5] > 0) {
     y[kFaceSpeed] = v;
     face_sliding_ = true;

@@ -65,8 +65,14 @@ CapForces TrajectorySolve::cap_forces(const double* y) const {
     // Sliding: the wall's crush resistance R(v_c) (v_c <= 0 only inside a trial step past the
     // stop root: the static load). Together: N, from m_f (dv/dt - g_s) = N - A_f sigma_n(v)
     // with M dv/dt = -(A_f sigma_n(v) + F_nose) + M g_s.
-    f.wall = face_sliding_ ? cap_->law.resistance(zone_mode_, f.crush_rate)
-                           : f.face - cap_->face_mass * (f.face + f.body) / mass_;
+    // Inside a trial step past the stop root (v_c < 0) the law continues as an odd function,
+    // R = 2 P_s - R(-v_c): continuous and increasing through v_c = 0, so that the implicit
+    // integrator's Newton iteration sees no kink there.
+    const double rate = f.crush_rate;
+    f.wall = !face_sliding_ ? f.face - cap_->face_mass * (f.face + f.body) / mass_
+             : rate >= 0    ? cap_->law.resistance(zone_mode_, rate)
+                            : 2 * cap_->law.static_resistance_zone(zone_mode_) -
+                               cap_->law.resistance(zone_mode_, -rate);
   }
   return f;
 }
@@ -193,7 +199,7 @@ detail::OdeRoots TrajectorySolve::roots_function() const {
 detail::OdeSolver& TrajectorySolve::solver() const {
   thread_local detail::OdeSolver rigid_solver(3, 2, detail::OdeMethod::cvode_adams);
   thread_local detail::OdeSolver cap_solver(5, 8, detail::OdeMethod::arkode_erk_dormand_prince);
-  thread_local detail::OdeSolver face_solver(6, 8, detail::OdeMethod::arkode_erk_dormand_prince);
+  thread_local detail::OdeSolver face_solver(6, 8, detail::OdeMethod::cvode_bdf);
   if (!cap_) return rigid_solver;
   return cap_->inertial() ? face_solver : cap_solver;
 }
