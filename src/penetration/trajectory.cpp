@@ -153,8 +153,8 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
     ode_.abs_tol.push_back(1e-9);  // the face's speed, as the body's
     y0_[kFaceSpeed] = impact.velocity_mps;
     // The face meets the soil at the body's speed: it slides from the start when the wall's
-    // share of the soil force exceeds the first zone's static load.
-    face_sliding_ = cap_forces(y0_).wall > cap_->law.static_resistance_zone(0);
+    // share of the soil force exceeds the first zone's load at the stick rate (roots()).
+    face_sliding_ = cap_forces(y0_).wall > cap_->law.resistance(0, CapCoupling::stick_rate);
   }
 
   // Fixed-rate samples for the CFC filter (and the history).

@@ -54,9 +54,11 @@ void TrajectorySolve::inertial_event(const detail::OdeStep& step) {
     return;
   }
   if (face_sliding_ && step.root_direction[5] < 0) {
-    // The crush rate falls to 0 only where the wall's N is at most the static load (at v = u,
-    // d(v - u)/dt = (N - P_s) M/(m_f M_b), zero where N = P_s), so the face sticks; sliding on
-    // where N exceeds P_s by round-off would find this root again at once, without end.
+    // The crush rate falls to the stick rate (roots()): the face sticks, a plastic impact at
+    // that relative speed (its loss, ~1e-8 mu J, to the cap, so that the balance stays exact).
+    // At v = u, d(v - u)/dt = (N - P_s) M/(m_f M_b): the face stays stuck while N is below the
+    // wall's load at the stick rate, and slides again where it exceeds it.
+    if (v > u) y[kCapEnergy] += 0.5 * cap_->reduced_mass * (v - u) * (v - u);
     y[kSpeed] = y[kFaceSpeed] = common;
     face_sliding_ = false;
   } else if (!face_sliding_ && step.root_direction[5] > 0) {

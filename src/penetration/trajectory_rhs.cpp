@@ -168,10 +168,16 @@ void TrajectorySolve::roots(const double* y, double* g) const {
   for (int i = 0; i < 3; ++i) g[2 + i] = crush - cap_->law.zone_end_m(i);
   const int zone = zone_mode_;
   if (cap_->inertial()) {
-    // Sliding: the crush rate falls to 0; together: the wall's N reaches the static load.
-    g[5] = zone >= 3       ? -1.0
-           : face_sliding_ ? y[kSpeed] - y[kFaceSpeed]
-                           : cap_forces(y).wall - cap_->law.static_resistance_zone(zone);
+    // Sliding: the crush rate falls to the stick rate; together: the wall's N reaches the
+    // load at the stick rate. Below it the crush creeps at the quasi-static rate of
+    // R(v_c) = N, so close to the static load that the rate, under the state's tolerance
+    // (~1e-6 m/s on v - u), cannot be resolved, and the creep (v_c -> 0 with dR/dv_c ~
+    // v_c^(1/q - 1) unbounded) is stiff without end; it crushes at most 0.1 mm/s x the time
+    // the wall's N stays within R(0.1 mm/s) of the static load, 2 um over 20 ms.
+    g[5] = zone >= 3 ? -1.0
+           : face_sliding_
+               ? y[kSpeed] - y[kFaceSpeed] - CapCoupling::stick_rate
+               : cap_forces(y).wall - cap_->law.resistance(zone, CapCoupling::stick_rate);
   } else {
     g[5] = zone < 3 ? cap_->face_area * law_.normal_stress(y[kSpeed]) -
                           cap_->law.static_resistance_zone(zone)

@@ -33,6 +33,9 @@ struct CapCoupling {
   double face_mass;                // m_f (0: the massless face)
   double body_mass;                // M_b = M - m_f behind the crushing wall
   double reduced_mass;             // m_f M_b / M (the bottoming-out impact)
+  // Inertial face: the crush rate below which the face sticks, and the wall's load there,
+  // which starts the crush (trajectory_rhs.cpp, roots()).
+  static constexpr double stick_rate = 1e-4;  // m/s
 
   CapCoupling(const CapSpec& spec, const NoseGeometry& nose, double mass);
   bool inertial() const { return face_mass > 0; }
