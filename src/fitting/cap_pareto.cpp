@@ -160,7 +160,10 @@ CapParetoFront cap_pareto_front(const Imitator& imitator, const ResistanceLaw& l
     if (!start) break;
     used.push_back(start->values);
     std::vector<FreeConstant> from = constants;
-    for (std::size_t j = 0; j < d; ++j) from[j].initial = start->values[j];
+    // A point the local optimizer evaluated can lie past a bound by a rounding of its scaling
+    // (80.36000000000001 for an upper bound of 80.36), which no start may.
+    for (std::size_t j = 0; j < d; ++j)
+      from[j].initial = std::clamp(start->values[j], from[j].lower, from[j].upper);
     OptimizerOptions local;
     local.global = GlobalMethod::none;
     local.local_evaluations = options.local_evaluations;
