@@ -56,7 +56,7 @@ TEST(CapFaceMass, ConstantLoadsCrushInClosedForm) {
   cap.face_mass_kg = 5e-3;
   const Imitator imitator = test::trainer_with_cap(cap);
   ResistanceLaw soil;
-  soil.static_Pa = 4e6;
+  soil.static_Pa = 1e6;
   soil.inertial_B = 0;
   soil.linear_Pa_s_per_m = 0;
   soil.density_kg_m3 = 1700;
@@ -66,7 +66,7 @@ TEST(CapFaceMass, ConstantLoadsCrushInClosedForm) {
   const double m = imitator.mass_kg, mf = cap.face_mass_kg, mb = m - mf;
   const double h = cap.total_stroke_m();
   const double a = (fs - p) / mf - p / mb, T = std::sqrt(2 * h / a);
-  const double v0 = 60;
+  const double v0 = 100;
   ASSERT_GT(v0, (fs - p) / mf * T);  // the face still moves when the cap bottoms out
   TrajectoryOptions options;
   options.gravity_mps2 = 0;
@@ -78,21 +78,24 @@ TEST(CapFaceMass, ConstantLoadsCrushInClosedForm) {
   EXPECT_LT(r.energy_balance_rel_error, 1e-8);
 }
 
-// m_f -> 0: the cap energy and the crush's end tend to the massless face's, the difference
-// of first order in m_f (halving the mass halves it, to within 20 %).
+// m_f -> 0: the cap energy and the crush's end tend to the massless face's, the differences
+// of first order in m_f (halving the mass halves them, to within 20 %): at 45 m/s, 60 deg on
+// the default cap, E_cap +0.054 J/g of 13.34 J, the crush's end 0.106 mm/g shallower.
 TEST(CapFaceMass, VanishingFaceMassTendsToTheMasslessFace) {
   const TrajectoryResult massless =
       PenetrationModel(shipped_with_face(0), test::derived_sand_law()).solve({45.0, 60.0});
-  std::vector<double> diff;
+  std::vector<double> diff, depth;
   for (double face_g : {1.0, 0.5, 0.25}) {
     const TrajectoryResult r =
         PenetrationModel(shipped_with_face(face_g * 1e-3), test::derived_sand_law())
             .solve({45.0, 60.0});
     diff.push_back(r.cap->energy_J - massless.cap->energy_J);
     EXPECT_NEAR(r.cap->crush_m, massless.cap->crush_m, 1e-9);
-    EXPECT_NEAR(r.cap->crush_complete_at_depth_m, massless.cap->crush_complete_at_depth_m,
-                0.1e-3 * face_g);
+    depth.push_back(massless.cap->crush_complete_at_depth_m - r.cap->crush_complete_at_depth_m);
+    EXPECT_LT(std::abs(depth.back()), 0.15e-3 * face_g);
   }
+  EXPECT_NEAR(depth[1] / depth[0], 0.5, 0.1);
+  EXPECT_NEAR(depth[2] / depth[1], 0.5, 0.1);
   ASSERT_GT(diff[0], 0);
   EXPECT_LT(diff[0], 0.01 * massless.cap->energy_J);
   EXPECT_NEAR(diff[1] / diff[0], 0.5, 0.1);
