@@ -825,12 +825,12 @@ TEST_F(IoTest, CapNegativeStudMass) {
 TEST_F(IoTest, CapFaceMassReadInSIAndChecked) {
   const soilpen::Imitator plain = soilpen::read_imitator(write("p.toml", slurp(kCapFixtureToml)));
   EXPECT_EQ(plain.cap->face_mass_kg, 0.0);
-  const std::string with = replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0",
-                                   "face_mass_g = 4.5");
+  const std::string with =
+      replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0", "face_mass_g = 4.5");
   EXPECT_DOUBLE_EQ(soilpen::read_imitator(write("w.toml", with)).cap->face_mass_kg, 4.5e-3);
   for (const std::string value : {"-1.0", "nan", "inf", "3200.0"}) {
-    const std::string text = replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0",
-                                     "face_mass_g = " + value);
+    const std::string text =
+        replace(slurp(kCapFixtureToml), "stud_travel_threshold_mm = 0.0", "face_mass_g = " + value);
     const fs::path file = write("im.toml", text);
     expect_input_error([&] { soilpen::read_imitator(file); },
                        {at_line(file, line_of(text, "face_mass_g = " + value)),
