@@ -44,6 +44,14 @@ double QuadraticTail::path_gain(double v0, double T, double tau) const {
   return (std::log1p((v0 + b_) * T) - 0.5 * std::log1p(s_ * T * T)) / gamma_ - b_ * tau;
 }
 
+double QuadraticTail::half_log(double T) const {
+  return 0.5 * std::log1p(s_ * T * T);
+}
+
+double QuadraticTail::path_gain(double v0, double T, double tau, double half_log) const {
+  return (std::log1p((v0 + b_) * T) - half_log) / gamma_ - b_ * tau;
+}
+
 double QuadraticTail::time_to(double v0, double v1, double& T1) const {
   const double w0 = v0 + b_, w1 = v1 + b_;
   const double denominator = s_ + w0 * w1;
@@ -116,14 +124,22 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
     double T = tail.flow_parameter(tau);
     double v = tail.speed_after(v0, T), z = z0 + tail.path_gain(v0, T, tau);
     const double T_dt = tail.flow_parameter(dt_);
+    // The step's ln(1 + s T^2)/2 once, not per sample; the rigid nose's force from the
+    // same coefficients, not from the moment table (the same sums, full embedment).
+    const bool saturates = tail.saturates(dt_);
+    const double half_log = saturates ? 0.0 : tail.half_log(T_dt);
     double ys[5];
     while (true) {
-      fill(v, z, ys);
-      record(ts, ys);
-      if (cap_) note_face_peak(ts, ys[kPath], face_samples_.back());
+      if (cap_) {
+        fill(v, z, ys);
+        record(ts, ys);
+        note_face_peak(ts, ys[kPath], face_samples_.back());
+      } else {
+        record_rigid(ts, z, v, v > 0 ? c0 + c1 * v + c2 * v * v : 0.0);
+      }
       ts = dt_ * static_cast<double>(t_samples_.size());
       if (!(ts <= t1)) break;
-      z += tail.path_gain(v, T_dt, dt_);
+      z += saturates ? tail.path_gain(v, T_dt, dt_) : tail.path_gain(v, T_dt, dt_, half_log);
       v = tail.speed_after(v, T_dt);
     }
   }

@@ -38,6 +38,12 @@ class QuadraticTail {
   double flow_parameter(double tau) const;
   double speed_after(double v0, double T) const;
   double path_gain(double v0, double T, double tau) const;
+  /// Stepping on a fixed time step tau (flow parameter T): whether path_gain takes its
+  /// saturated form there, and else the part of it that is the same for every start,
+  /// ln(1 + s T^2)/2, for path_gain(v0, T, tau, half_log) (the same value, one log fewer).
+  bool saturates(double tau) const { return s_ < 0 && gamma_ * k_ * tau > 4; }
+  double half_log(double T) const;
+  double path_gain(double v0, double T, double tau, double half_log) const;
   /// Time to slow from v0 to v1 < v0 (infinity if never); T1 receives its flow parameter.
   double time_to(double v0, double v1, double& T1) const;
 

@@ -1,30 +1,33 @@
 // The rigid nose's entry on the straight path without a general ODE integrator
-// (TrajectoryIntegrator::series, trajectory.hpp). Along the path z, with u = v^2,
-//     du/dz = -(2/m) (a(z) + c(z) sqrt(u) + b(z) u) + 2 g sin(theta),
+// (TrajectoryIntegrator::series, trajectory.hpp). Along the path z the speed w obeys
+//     dw/dz = -(a(z)/w + c(z) + b(z) w)/m + g sin(theta)/w,
 //     a = R (A + G0), c = C (A + G1), b = B rho (A + G2)
-// (A the tip disc's area, G_k the nose's load moments, nose.hpp), the work dW/dz = F and the
-// time dt/dz = 1/sqrt(u). On each of the nose's coarse pieces (NoseGeometry::coarse_pieces,
-// a few polynomials of degree <= 15 over runs of the load-moment table, within 1e-12 of the
-// moments) a, b, c are polynomials and the solution is analytic inside a piece: each step
-// (one piece, or a part of it) is the Taylor series of u, w = sqrt(u),
-// 1/w, W and t in s = (z - z0)/H, by the recurrences (n >= 0, S the series of H F (2/m))
-//     S_n = alpha_n + sum_j beta_j u_(n-j) + sum_j gamma_j w_(n-j),
-//     u_(n+1) = (delta [n = 0] - S_n)/(n + 1),   W_(n+1) = (m/2) S_n/(n + 1),
-//     w_n = (u_n - sum_(j=1..n-1) w_j w_(n-j))/(2 w_0),   r_n = -r_0 sum_(j=1..n) w_j r_(n-j),
+// (A the tip disc's area, G_k the nose's load moments, nose.hpp) and the time dt/dz = 1/w.
+// On each of the nose's coarse pieces (NoseGeometry::coarse_pieces, a few polynomials of
+// degree <= 15 over runs of the load-moment table, within 1e-12 of the moments) a, b, c are
+// polynomials and the solution is analytic inside a piece: each step (one piece, or a part
+// of it) is the Taylor series of w, r = 1/w and t in s = (z - z0)/H, by the recurrences
+// (n >= 0)
+//     r_n = -r_0 sum_(j=1..n) w_j r_(n-j),
+//     w_(n+1) = -(sum_j alpha'_j r_(n-j) + gamma_n + sum_j beta_j w_(n-j))/(n + 1),
 //     t_(n+1) = H r_n/(n + 1)
-// (alpha, beta, gamma the s-coefficients of (2H/m) a, b, c; delta = 2 H g sin(theta)). With
-// C = 0 the equation for u is linear and its series is the integrating-factor solution
-// u = exp(-P) (u0 + int exp(P) q) expanded; with C != 0 the same recurrence carries the
-// square root. The series is summed until two successive terms of u and of t are below
-// 1e-3 rel_tol of the step's values (the error estimate); a step whose series has not
-// converged by kMaxTerms terms is halved (the piece's polynomial then shifted and scaled).
-// W + (m/2) u - m g sin(theta) z is constant term by term, so the energy balance holds to
-// round-off. The stop, t_max and the fixed-rate samples are the roots of the series'
-// polynomials in s. The step ends at the last knot, full embedment, where the closed-form
-// tail (tail.cpp) or CVODE takes over.
+// (alpha', gamma, beta the s-coefficients of (H/m) a, c, b, the drive folded into alpha':
+// alpha'_0 = (H/m) a_0 - H g sin(theta)). Two convolutions a term (r, and the nose's
+// polynomial of degree <= 15 with w; a third with r under static strength), where the same
+// series in u = w^2 needs the square root's and the reciprocal's besides. The series is
+// summed until two successive terms of w (to 1e-3 rel_tol/2 of w_0: u's relative error is
+// twice w's) and of t (to 1e-3 rel_tol of the step's time) are below those bounds (the
+// error estimate); a step whose series has not converged by kMaxTerms terms is halved (the
+// piece's polynomial then shifted and scaled).
+// The soil work is the work-energy identity W = W_0 + (m/2)(w_0^2 - w^2) + m g sin(theta)
+// (z - z_0), exact for the motion the series describes, so the energy balance holds to
+// round-off; the force along a step is F = m (g sin(theta) - w dw/dz), from the same series
+// (its peak). The stop, t_max and the fixed-rate samples are the roots of the series'
+// polynomials in s; a sample's speed is a Horner sum of w there. The step ends at the last
+// knot, full embedment, where the closed-form tail (tail.cpp) or CVODE takes over.
 // Not used (CVODE instead) with depth-dependent strength, whose static force is not a
-// polynomial on the pieces, and for a stop at rest (stop velocity 0): u -> 0 is a branch
-// point of sqrt(u), where the series cannot reach the stop.
+// polynomial on the pieces, and for a stop at rest (stop velocity 0): w -> 0 is a pole of
+// r = 1/w, where the series cannot reach the stop.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -42,9 +45,7 @@ constexpr int kMinTerms = 6;
 // The Taylor coefficients of one step in s = (z - z0)/H in [0, 1].
 struct StepSeries {
   int terms = 0;  // coefficients 0 .. terms - 1
-  double u[kMaxTerms + 1], w[kMaxTerms + 1], r[kMaxTerms + 1], t[kMaxTerms + 1];
-  double work[kMaxTerms + 1];
-  double force[kMaxTerms + 1];  // F(s), terms - 1 coefficients
+  double w[kMaxTerms + 1], r[kMaxTerms + 1], t[kMaxTerms + 1];
 };
 
 double horner(const double* c, int terms, double s) {
@@ -59,13 +60,22 @@ double horner_derivative(const double* c, int terms, double s) {
   return value;
 }
 
+// The value and the derivative of the polynomial c at s in one pass.
+double horner_with_derivative(const double* c, int terms, double s, double& derivative) {
+  double value = c[terms - 1], slope = 0;
+  for (int n = terms - 2; n >= 0; --n) {
+    slope = slope * s + value;
+    value = value * s + c[n];
+  }
+  derivative = slope;
+  return value;
+}
+
 // An s in [0, s_hi] where the polynomial c reaches `target`, given that its values at the
 // ends bracket it: Newton's method kept inside the bracket (bisection when it leaves it).
-// `increasing`: the caller knows that c(s_hi) >= c(0) (the time along a step), which saves
-// evaluating both ends.
-double polynomial_root(const double* c, int terms, double target, double s_guess, double s_hi = 1.0,
-                       bool increasing = false) {
-  const double sign = increasing || horner(c, terms, s_hi) >= horner(c, terms, 0.0) ? 1.0 : -1.0;
+double polynomial_root(const double* c, int terms, double target, double s_guess,
+                       double s_hi = 1.0) {
+  const double sign = horner(c, terms, s_hi) >= horner(c, terms, 0.0) ? 1.0 : -1.0;
   double lo = 0, hi = s_hi, s = std::clamp(s_guess, 0.0, s_hi);
   for (int i = 0; i < 100; ++i) {
     const double residual = sign * (horner(c, terms, s) - target);
@@ -80,36 +90,66 @@ double polynomial_root(const double* c, int terms, double target, double s_guess
   return s;
 }
 
+// The s in [0, 1] where the step's time t(s) (increasing, t(0) = 0) reaches `target`, from
+// a guess close to it (the previous sample's s advanced by its local rate): Newton's method
+// on the value and slope of one Horner pass, kept inside [0, 1] (bisection when it leaves
+// it). Quadratic convergence: once a correction is below 1e-9 the next one would be below
+// ~1e-18, under the rounding of s, so that correction ends it.
+double time_root(const double* t, int terms, double target, double s_guess) {
+  double lo = 0, hi = 1, s = std::clamp(s_guess, 0.0, 1.0);
+  for (int i = 0; i < 100; ++i) {
+    double slope;
+    const double residual = horner_with_derivative(t, terms, s, slope) - target;
+    if (residual == 0) return s;
+    (residual > 0 ? hi : lo) = s;
+    double next = slope > 0 ? s - residual / slope : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - s) <= 1e-9 || hi - lo <= 1e-16) return next;
+    s = next;
+  }
+  return s;
+}
+
 // The largest value of the polynomial f on [0, s_end]: at an end, or where f' = 0 inside
 // (f' > 0 at 0 and < 0 at s_end).
 double polynomial_max(const double* f, int terms, double s_end) {
   double peak = std::max(f[0], horner(f, terms, s_end));
-  double d[kMaxTerms];
+  double d[2 * kMaxTerms];
   for (int n = 1; n < terms; ++n) d[n - 1] = n * f[n];
   if (terms > 1 && d[0] > 0 && horner(d, terms - 1, s_end) < 0)
     peak = std::max(peak, horner(f, terms, polynomial_root(d, terms - 1, 0.0, 0.5 * s_end, s_end)));
   return peak;
 }
 
-}  // namespace
+// The value, slope and curvature of the step's speed w(s) at s.
+struct SpeedAt {
+  double w, dw, d2w;
+};
 
-// The force along a step is a polynomial: its true maximum there, not only at the step ends.
-void TrajectorySolve::note_series_peak(const double* force, int terms, double s_end) {
-  peak_ = std::max(peak_, polynomial_max(force, terms, s_end));
+SpeedAt speed_at(const double* w, int terms, double s) {
+  double value = w[terms - 1], slope = 0, curvature = 0;
+  for (int n = terms - 2; n >= 0; --n) {
+    curvature = curvature * s + slope;
+    slope = slope * s + value;
+    value = value * s + w[n];
+  }
+  return {value, slope, 2 * curvature};
 }
 
+}  // namespace
+
 bool TrajectorySolve::series_applies() const {
-  // Not at rest (stop velocity 0): u -> 0 is a branch point of sqrt(u) the series cannot
-  // reach, and a stop inside the entry is found only after the steps up to it (on a
-  // hemisphere's many tip pieces, several times CVODE's whole run).
+  // Not at rest (stop velocity 0): w -> 0 is a pole of 1/w the series cannot reach, and a
+  // stop inside the entry is found only after the steps up to it (on a hemisphere's many
+  // tip pieces, several times CVODE's whole run).
   return options_.integrator == TrajectoryIntegrator::series && !cap_ && !depth_terms_ &&
          nose_.moment_pieces() > 0 && v_stop_ > 0;
 }
 
-// One step of length H from (z0, u0) on the coarse piece p: false when the series has not
+// One step of length H from (z0, w0) on the coarse piece p: false when the series has not
 // converged by kMaxTerms terms.
 static bool build_series(const ResistanceLaw& law, double mass, double drive, double disc_area,
-                         const NoseGeometry::CoarsePiece& p, double z0, double u0, double H,
+                         const NoseGeometry::CoarsePiece& p, double z0, double w0, double H,
                          double tol, StepSeries& out) {
   // s-coefficients of A + G_k over the step: the piece's polynomial in t = t0 + rho s
   // (a Taylor shift by t0 by repeated synthetic division, then the scaling by rho).
@@ -127,7 +167,7 @@ static bool build_series(const ResistanceLaw& law, double mass, double drive, do
       for (int j = 1; j <= degree; ++j) e[k][j] *= (power *= rho);
     e[k][0] += disc_area;
   }
-  const double kappa = 2 * H / mass;
+  const double kappa = H / mass;
   const double kr = kappa * law.static_Pa, kb = kappa * law.inertial_B * law.density_kg_m3,
                kc = kappa * law.linear_Pa_s_per_m;
   double alpha[kDegree + 1], beta[kDegree + 1], gamma[kDegree + 1];
@@ -136,51 +176,64 @@ static bool build_series(const ResistanceLaw& law, double mass, double drive, do
     gamma[j] = kc * e[1][j];
     beta[j] = kb * e[2][j];
   }
-  const bool linear = law.linear_Pa_s_per_m == 0;
-  const double delta = 2 * H * drive;
+  alpha[0] -= H * drive;  // the drive g sin(theta)/w: a negative static force
+  // Without static strength alpha' is the drive alone, a constant: one product, no sum.
+  const int alpha_top = law.static_Pa == 0 ? 0 : degree;
   StepSeries& q = out;
-  q.u[0] = u0;
-  q.work[0] = 0;
+  q.w[0] = w0;
   q.t[0] = 0;
-  q.w[0] = std::sqrt(u0);
-  q.r[0] = 1 / q.w[0];
+  q.r[0] = 1 / w0;
+  const double w_tol = 0.5 * tol * w0;
   for (int n = 0; n < kMaxTerms; ++n) {
     if (n > 0) {
       double sum = 0;
-      for (int j = 1; j < n; ++j) sum += q.w[j] * q.w[n - j];
-      q.w[n] = (q.u[n] - sum) * 0.5 * q.r[0];
-      sum = 0;
       for (int j = 1; j <= n; ++j) sum += q.w[j] * q.r[n - j];
       q.r[n] = -q.r[0] * sum;
     }
-    double S = n <= degree ? alpha[n] : 0.0;
-    const int top = std::min(degree, n);
-    for (int j = 0; j <= top; ++j) S += beta[j] * q.u[n - j];
-    if (!linear)
-      for (int j = 0; j <= top; ++j) S += gamma[j] * q.w[n - j];
-    q.force[n] = 0.5 * mass * S / H;
+    double S = n <= degree ? gamma[n] : 0.0;
+    for (int j = 0, top = std::min(degree, n); j <= top; ++j) S += beta[j] * q.w[n - j];
+    for (int j = 0, top = std::min(alpha_top, n); j <= top; ++j) S += alpha[j] * q.r[n - j];
     const double inverse = 1.0 / (n + 1);
-    q.u[n + 1] = ((n == 0 ? delta : 0.0) - S) * inverse;
-    q.work[n + 1] = 0.5 * mass * S * inverse;
+    q.w[n + 1] = -S * inverse;
     q.t[n + 1] = H * q.r[n] * inverse;
-    if (n + 1 >= kMinTerms && std::abs(q.u[n + 1]) + std::abs(q.u[n]) <= tol * std::abs(u0) &&
+    if (n + 1 >= kMinTerms && std::abs(q.w[n + 1]) + std::abs(q.w[n]) <= w_tol &&
         std::abs(q.t[n + 1]) + std::abs(q.t[n]) <= tol * q.t[1]) {
       q.terms = n + 2;
-      return std::isfinite(q.u[n + 1]) && std::isfinite(q.t[n + 1]);
+      return std::isfinite(q.w[n + 1]) && std::isfinite(q.t[n + 1]);
     }
   }
   return false;
 }
 
+// The force along a step is F(s) = m (drive - w w'(s)/H), a polynomial there: its true
+// maximum on [0, s_end], not only at the step ends. F at the ends and the sign of F' =
+// -(m/H)(w'^2 + w w'') there are Horner sums; only a maximum inside needs F's coefficients
+// (the truncated product of w and w').
+void TrajectorySolve::note_series_peak(const double* w, int terms, double H, double s_end) {
+  const double scale = mass_ / H, base = mass_ * drive_;
+  const SpeedAt end = speed_at(w, terms, s_end);
+  const double f0 = base - scale * w[0] * w[1], f_end = base - scale * end.w * end.dw;
+  peak_ = std::max({peak_, f0, f_end});
+  const double rising_at_0 = -(w[1] * w[1] + 2 * w[0] * w[2]);
+  const double rising_at_end = -(end.dw * end.dw + end.w * end.d2w);
+  if (!(terms > 2 && rising_at_0 > 0 && rising_at_end < 0)) return;
+  double f[kMaxTerms + 1];
+  for (int n = 0; n < terms - 1; ++n) {
+    double sum = 0;  // (w w')_n = sum_j w_j (n - j + 1) w_(n-j+1)
+    for (int j = 0; j <= n; ++j) sum += w[j] * (n - j + 1) * w[n - j + 1];
+    f[n] = (n == 0 ? base : 0.0) - scale * sum;
+  }
+  peak_ = std::max(peak_, polynomial_max(f, terms - 1, s_end));
+}
+
 // The entry from z = 0 to full embedment. Returns `embedded` with (t_, y_end_) at z = L,
 // `stopped` when the stop or t_max came first (reason_ set), `unsupported` when it cannot go
-// on (a stop at rest inside the entry): the samples are then back to the first and the
-// caller integrates the whole run with CVODE.
+// on (a step whose series does not converge however short): the samples are then back to
+// the first and the caller integrates the whole run with CVODE.
 TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
   const double tol = 1e-3 * options_.rel_tol;
-  const double u_stop = v_stop_ * v_stop_;
   const double disc = nose_.tip_disc_area_m2();
-  double z = 0, u = impact_.velocity_mps * impact_.velocity_mps, t = 0, work = 0;
+  double z = 0, w = impact_.velocity_mps, t = 0, work = 0;
   StepSeries q;
   auto unsupported = [&] {
     for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_}) h->resize(1);
@@ -189,10 +242,11 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
     steps = 0;
     return EntryEnd::unsupported;
   };
-  auto state = [&](double s, double H, double* y) {
+  // The state at s along the step of length H; the work from the work-energy identity.
+  auto state = [&](double s, double H, double speed, double* y) {
     y[kPath] = z + H * s;
-    y[kSpeed] = std::sqrt(std::max(0.0, horner(q.u, q.terms, s)));
-    y[kWork] = work + horner(q.work, q.terms, s);
+    y[kSpeed] = std::max(0.0, speed);
+    y[kWork] = work + 0.5 * mass_ * (w - speed) * (w + speed) + mass_ * drive_ * H * s;
   };
   for (const NoseGeometry::CoarsePiece& piece : nose_.coarse_pieces()) {
     const double s0 = piece.s0, s1 = piece.s1;
@@ -201,7 +255,7 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
       if (++steps > options_.max_steps)
         throw NumericalError("trajectory: more than " + std::to_string(options_.max_steps) +
                              " integrator steps before a stop event");
-      if (!build_series(law_, mass_, drive_, disc, piece, z, u, H, tol, q)) {
+      if (!build_series(law_, mass_, drive_, disc, piece, z, w, H, tol, q)) {
         H *= 0.5;
         if (H < 1e-9 * (s1 - s0)) return unsupported();
         continue;
@@ -210,43 +264,53 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
       double s_end = 1;
       StopReason reason = StopReason::t_max;
       bool ends = false;
-      const double u_end = horner(q.u, q.terms, 1.0);
-      if (u_end <= u_stop) {
-        if (u_stop == 0) return unsupported();  // a stop at rest: the branch point of sqrt(u)
-        s_end = polynomial_root(q.u, q.terms, u_stop, (u - u_stop) / (u - u_end));
+      double w_end = horner(q.w, q.terms, 1.0);
+      if (w_end <= v_stop_) {
+        s_end = polynomial_root(q.w, q.terms, v_stop_, (w - v_stop_) / (w - w_end));
         reason = StopReason::stop_velocity;
         ends = true;
       }
       if (t + horner(q.t, q.terms, s_end) > options_.t_max_s) {
-        s_end = polynomial_root(q.t, q.terms, options_.t_max_s - t, 0.5 * s_end, 1.0, true);
+        s_end = time_root(q.t, q.terms, options_.t_max_s - t, 0.5 * s_end);
         reason = StopReason::t_max;
         ends = true;
       }
       const double t_end = t + horner(q.t, q.terms, s_end);
-      note_series_peak(q.force, q.terms - 1, s_end);
-      double ys[3];
+      note_series_peak(q.w, q.terms, H, s_end);
+      // The samples on the grid inside the step: s from the time's polynomial, Newton's
+      // first guess the last sample's s advanced by dt at the step's mean rate; the speed a
+      // Horner sum of w; the force from the moment table, as everywhere else (the coarse
+      // pieces are closer to the exact moments than the table, ~1e-10 of the largest, which
+      // near the tip is 1e-7 of the force there).
+      double s_sample = 0;
       for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
            ts += dt_) {
-        state(polynomial_root(q.t, q.terms, ts - t, (ts - t) / (t_end - t) * s_end, 1.0, true), H,
-              ys);
-        record(ts, ys);
+        const double guess = s_sample == 0 ? (ts - t) / (t_end - t) * s_end : s_sample;
+        s_sample = time_root(q.t, q.terms, ts - t, guess);
+        const double path = z + H * s_sample;
+        const double speed = std::max(0.0, horner(q.w, q.terms, s_sample));
+        record_rigid(ts, path, speed, nose_force(path, speed));
+        s_sample += dt_ / (t_end - t) * s_end;
       }
-      state(s_end, H, y_end_);
+      if (ends && reason == StopReason::stop_velocity)
+        w_end = v_stop_;
+      else if (ends)
+        w_end = horner(q.w, q.terms, s_end);
+      state(s_end, H, w_end, y_end_);
       if (ends) {
-        if (reason == StopReason::stop_velocity) y_end_[kSpeed] = v_stop_;
         t_ = t_end;
         reason_ = reason;
         return EntryEnd::stopped;
       }
       z = (H == s1 - z) ? s1 : z + H;
-      u = horner(q.u, q.terms, 1.0);
+      w = w_end;
       work = y_end_[kWork];
       t = t_end;
       H = s1 - z;
     }
   }
   y_end_[kPath] = z;
-  y_end_[kSpeed] = std::sqrt(u);
+  y_end_[kSpeed] = w;
   y_end_[kWork] = work;
   t_ = t;
   return EntryEnd::embedded;

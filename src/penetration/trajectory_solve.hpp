@@ -68,12 +68,14 @@ class TrajectorySolve {
   enum class EntryEnd { embedded, stopped, unsupported };
   bool series_applies() const;
   EntryEnd series_entry(long& steps);
-  void note_series_peak(const double* force, int terms, double s_end);
+  void note_series_peak(const double* w, int terms, double H, double s_end);
   // tail.cpp
   bool try_closed_form_tail(double t0, double* y, bool embedded_now, bool uncrushing_now);
   // sampling.cpp: the samples, the filter and the result.
   void reserve_samples();
   void record(double t, const double* y);
+  // A rigid-nose sample whose force the caller knows (the series' or the tail's own).
+  void record_rigid(double t, double path, double speed, double force);
   void note_face_peak(double t, double path, double face);
   void sample_interpolant(const detail::OdeSolver& solver, double t_end);
   void record_stop_sample();

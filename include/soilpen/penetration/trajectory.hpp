@@ -2,10 +2,10 @@
 // straight path into the soil, decelerated by the nose force and driven by gravity,
 //     m dv/dt = -F(z, v) + m g sin(theta),   dz/dt = v,   dW/dt = F v,
 // z the path length of the tip below the surface, W the work done on the soil. Vertical
-// depth = z sin(theta). The rigid entry (to full embedment) needs no general integrator: in z
-// with u = v^2, du/dz = -(2/m)(a + c sqrt(u) + b u) + 2 g sin(theta), a, b, c the nose's load
-// moments times R, C, B rho, cubic on each piece of the moment table: one Taylor-series step
-// per piece, the time t = int dz/v (TrajectoryIntegrator::series, trajectory_series.cpp).
+// depth = z sin(theta). The rigid entry (to full embedment) needs no general integrator: in z,
+// dv/dz = -(a/v + c + b v)/m + g sin(theta)/v, a, b, c the nose's load moments times R, C,
+// B rho, polynomials on each coarse piece of the moment table: one Taylor-series step per
+// piece, the time t = int dz/v (TrajectoryIntegrator::series, trajectory_series.cpp).
 // CVODE's Adams method where that does not apply and as the tests' reference
 // (TrajectoryIntegrator::cvode); ARKODE's Dormand-Prince 5(4) with the cap: its events (zone
 // ends, crush start and stop, body contact, stud, full embedment) each restart the
@@ -37,8 +37,8 @@ struct ImpactConditions {
 
 /// How the rigid nose's straight path is integrated (the cap always uses ARKODE).
 enum class TrajectoryIntegrator {
-  /// Its entry (until full embedment) by Taylor series in the path with u = v^2 over the
-  /// pieces of the nose's load-moment table (src/penetration/trajectory_series.cpp), then
+  /// Its entry (until full embedment) by Taylor series of v and 1/v in the path over the
+  /// coarse pieces of the nose's load-moment table (src/penetration/trajectory_series.cpp), then
   /// the closed-form tail; CVODE where neither applies (depth-dependent strength, a run to
   /// rest, no inertial term or no deceleration after the entry).
   series,
