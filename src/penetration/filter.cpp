@@ -41,20 +41,22 @@ void require_all_finite(std::span<const double> values, const char* what) {
 // achieve in floating point (the poles sit close to z = 1 and amplify rounding); it also
 // means that leading samples equal to `level` leave the state exactly zero, so a pass may
 // skip them.
-template <class Iterator>
-void biquad_pass_from_steady_state(Iterator first, Iterator last, double level,
-                                   const CfcCoefficients& c) {
+// On `count` samples from `first`, `stride` +1 (forwards) or -1 (backwards): a raw pointer
+// walk, with the coefficients in locals (a reverse iterator cost the loop ~10 instructions a
+// sample more).
+void biquad_pass_from_steady_state(double* first, std::ptrdiff_t count, std::ptrdiff_t stride,
+                                   double level, const CfcCoefficients& c) {
+  const double a0 = c.a0, a1 = c.a1, a2 = c.a2, b1 = c.b1, b2 = c.b2;
   double x1 = 0, x2 = 0;  // previous two input deviations
   double y1 = 0, y2 = 0;  // previous two output deviations
-  for (; first != last; ++first) {
-    double& sample = *first;
-    const double x0 = sample - level;
-    const double y0 = c.a0 * x0 + c.a1 * x1 + c.a2 * x2 + c.b1 * y1 + c.b2 * y2;
+  for (double* sample = first; count > 0; --count, sample += stride) {
+    const double x0 = *sample - level;
+    const double y0 = a0 * x0 + a1 * x1 + a2 * x2 + b1 * y1 + b2 * y2;
     x2 = x1;
     x1 = x0;
     y2 = y1;
     y1 = y0;
-    sample = y0 + level;
+    *sample = y0 + level;
   }
 }
 
@@ -117,8 +119,9 @@ std::vector<double> cfc_filter(std::span<const double> signal, double dt_s,
   work.reserve(signal.size() + pad_count);
   work.insert(work.end(), signal.begin(), signal.end());
   work.insert(work.end(), pad_count, signal.back());
-  biquad_pass_from_steady_state(work.begin(), work.end(), signal.front(), coefficients);
-  biquad_pass_from_steady_state(work.rbegin(), work.rend(), work.back(), coefficients);
+  const auto count = static_cast<std::ptrdiff_t>(work.size());
+  biquad_pass_from_steady_state(work.data(), count, 1, signal.front(), coefficients);
+  biquad_pass_from_steady_state(work.data() + count - 1, count, -1, work.back(), coefficients);
   work.resize(signal.size());
   return work;
 }

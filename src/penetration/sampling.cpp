@@ -42,15 +42,6 @@ void TrajectorySolve::record(double t, const double* y) {
   }
 }
 
-void TrajectorySolve::record_rigid(double t, double path, double speed, double force) {
-  detail::check_sample_bound(t_samples_.size(), options_.max_samples, options_.t_max_s,
-                             options_.sample_rate_hz);
-  t_samples_.push_back(t);
-  path_samples_.push_back(path);
-  speed_samples_.push_back(speed);
-  force_samples_.push_back(force);
-}
-
 void TrajectorySolve::note_face_peak(double t, double path, double face) {
   if (face > cap_result_.peak_face_force_N) {
     cap_result_.peak_face_force_N = face;

@@ -48,8 +48,18 @@ double QuadraticTail::half_log(double T) const {
   return 0.5 * std::log1p(s_ * T * T);
 }
 
+// ln(1 + x) = 2 atanh(y), y = x/(2 + x), = 2 (y + y^3/3 + ... + y^9/9) to below 1e-18
+// relative for |x| <= 0.02 (|y| <= 0.0102, the next term y^11/11); log1p otherwise. A step
+// of the tail's sampling has x = (v + b) T ~ 1e-2 at 10 kHz, where libm's log1p costs three
+// times this.
+static double log1p_small(double x) {
+  if (!(std::abs(x) <= 0.02)) return std::log1p(x);
+  const double y = x / (2 + x), y2 = y * y;
+  return 2 * y * (1 + y2 * (1.0 / 3 + y2 * (1.0 / 5 + y2 * (1.0 / 7 + y2 / 9))));
+}
+
 double QuadraticTail::path_gain(double v0, double T, double tau, double half_log) const {
-  return (std::log1p((v0 + b_) * T) - half_log) / gamma_ - b_ * tau;
+  return (log1p_small((v0 + b_) * T) - half_log) / gamma_ - b_ * tau;
 }
 
 double QuadraticTail::time_to(double v0, double v1, double& T1) const {

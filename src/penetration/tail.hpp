@@ -40,7 +40,8 @@ class QuadraticTail {
   double path_gain(double v0, double T, double tau) const;
   /// Stepping on a fixed time step tau (flow parameter T): whether path_gain takes its
   /// saturated form there, and else the part of it that is the same for every start,
-  /// ln(1 + s T^2)/2, for path_gain(v0, T, tau, half_log) (the same value, one log fewer).
+  /// ln(1 + s T^2)/2, for path_gain(v0, T, tau, half_log) (the same value to round-off: one
+  /// log fewer, the other by its series when small).
   bool saturates(double tau) const { return s_ < 0 && gamma_ * k_ * tau > 4; }
   double half_log(double T) const;
   double path_gain(double v0, double T, double tau, double half_log) const;

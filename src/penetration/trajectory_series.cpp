@@ -93,18 +93,20 @@ double polynomial_root(const double* c, int terms, double target, double s_guess
 // The s in [0, 1] where the step's time t(s) (increasing, t(0) = 0) reaches `target`, from
 // a guess close to it (the previous sample's s advanced by its local rate): Newton's method
 // on the value and slope of one Horner pass, kept inside [0, 1] (bisection when it leaves
-// it). Quadratic convergence: once a correction is below 1e-9 the next one would be below
-// ~1e-18, under the rounding of s, so that correction ends it.
-double time_root(const double* t, int terms, double target, double s_guess) {
+// it). Quadratic convergence, e_(k+1) = K e_k^2 with K = t''/(2 t') (~0.03 on the trainer's
+// steps): once a correction is below 1e-7 the next would be below ~1e-15 (1e-13 for K = 10),
+// under the samples' needs by far, so that correction ends it.
+// `slope` receives t'(s) at the last iterate, for the next sample's first guess.
+double time_root(const double* t, int terms, double target, double s_guess, double& slope) {
   double lo = 0, hi = 1, s = std::clamp(s_guess, 0.0, 1.0);
+  slope = 0;
   for (int i = 0; i < 100; ++i) {
-    double slope;
     const double residual = horner_with_derivative(t, terms, s, slope) - target;
     if (residual == 0) return s;
     (residual > 0 ? hi : lo) = s;
     double next = slope > 0 ? s - residual / slope : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - s) <= 1e-9 || hi - lo <= 1e-16) return next;
+    if (std::abs(next - s) <= 1e-7 || hi - lo <= 1e-16) return next;
     s = next;
   }
   return s;
@@ -271,26 +273,28 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
         ends = true;
       }
       if (t + horner(q.t, q.terms, s_end) > options_.t_max_s) {
-        s_end = time_root(q.t, q.terms, options_.t_max_s - t, 0.5 * s_end);
+        double slope;
+        s_end = time_root(q.t, q.terms, options_.t_max_s - t, 0.5 * s_end, slope);
         reason = StopReason::t_max;
         ends = true;
       }
       const double t_end = t + horner(q.t, q.terms, s_end);
       note_series_peak(q.w, q.terms, H, s_end);
       // The samples on the grid inside the step: s from the time's polynomial, Newton's
-      // first guess the last sample's s advanced by dt at the step's mean rate; the speed a
+      // first guess the last sample's s advanced by dt at its local rate 1/t'(s); the speed a
       // Horner sum of w; the force from the moment table, as everywhere else (the coarse
       // pieces are closer to the exact moments than the table, ~1e-10 of the largest, which
       // near the tip is 1e-7 of the force there).
-      double s_sample = 0;
+      double guess = -1;
       for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
            ts += dt_) {
-        const double guess = s_sample == 0 ? (ts - t) / (t_end - t) * s_end : s_sample;
-        s_sample = time_root(q.t, q.terms, ts - t, guess);
+        double slope;
+        const double s_sample = time_root(
+            q.t, q.terms, ts - t, guess < 0 ? (ts - t) / (t_end - t) * s_end : guess, slope);
         const double path = z + H * s_sample;
         const double speed = std::max(0.0, horner(q.w, q.terms, s_sample));
         record_rigid(ts, path, speed, nose_force(path, speed));
-        s_sample += dt_ / (t_end - t) * s_end;
+        guess = s_sample + (slope > 0 ? dt_ / slope : dt_ / (t_end - t) * s_end);
       }
       if (ends && reason == StopReason::stop_velocity)
         w_end = v_stop_;

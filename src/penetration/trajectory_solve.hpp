@@ -10,6 +10,7 @@
 
 #include "numerics/ode.hpp"
 #include "penetration/depth_strength.hpp"
+#include "penetration/sample_bound.hpp"
 #include "soilpen/body/cap.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 
@@ -74,8 +75,16 @@ class TrajectorySolve {
   // sampling.cpp: the samples, the filter and the result.
   void reserve_samples();
   void record(double t, const double* y);
-  // A rigid-nose sample whose force the caller knows (the series' or the tail's own).
-  void record_rigid(double t, double path, double speed, double force);
+  // A rigid-nose sample whose force the caller knows (the series' or the tail's own);
+  // inline: the tail takes one per 0.1 ms.
+  void record_rigid(double t, double path, double speed, double force) {
+    detail::check_sample_bound(t_samples_.size(), options_.max_samples, options_.t_max_s,
+                               options_.sample_rate_hz);
+    t_samples_.push_back(t);
+    path_samples_.push_back(path);
+    speed_samples_.push_back(speed);
+    force_samples_.push_back(force);
+  }
   void note_face_peak(double t, double path, double face);
   void sample_interpolant(const detail::OdeSolver& solver, double t_end);
   void record_stop_sample();
