@@ -112,30 +112,20 @@ double time_root(const double* t, int terms, double target, double s_guess, doub
   return s;
 }
 
-// The largest value of the polynomial f on [0, s_end]: at an end, or where f' = 0 inside
-// (f' > 0 at 0 and < 0 at s_end).
-double polynomial_max(const double* f, int terms, double s_end) {
-  double peak = std::max(f[0], horner(f, terms, s_end));
-  double d[2 * kMaxTerms];
-  for (int n = 1; n < terms; ++n) d[n - 1] = n * f[n];
-  if (terms > 1 && d[0] > 0 && horner(d, terms - 1, s_end) < 0)
-    peak = std::max(peak, horner(f, terms, polynomial_root(d, terms - 1, 0.0, 0.5 * s_end, s_end)));
-  return peak;
-}
-
-// The value, slope and curvature of the step's speed w(s) at s.
+// The step's speed w(s) and its first three derivatives at s, in one Horner pass.
 struct SpeedAt {
-  double w, dw, d2w;
+  double w, dw, d2w, d3w;
 };
 
 SpeedAt speed_at(const double* w, int terms, double s) {
-  double value = w[terms - 1], slope = 0, curvature = 0;
+  double value = w[terms - 1], d1 = 0, d2 = 0, d3 = 0;
   for (int n = terms - 2; n >= 0; --n) {
-    curvature = curvature * s + slope;
-    slope = slope * s + value;
+    d3 = d3 * s + d2;
+    d2 = d2 * s + d1;
+    d1 = d1 * s + value;
     value = value * s + w[n];
   }
-  return {value, slope, 2 * curvature};
+  return {value, d1, 2 * d2, 6 * d3};
 }
 
 }  // namespace
@@ -208,24 +198,30 @@ static bool build_series(const ResistanceLaw& law, double mass, double drive, do
 }
 
 // The force along a step is F(s) = m (drive - w w'(s)/H), a polynomial there: its true
-// maximum on [0, s_end], not only at the step ends. F at the ends and the sign of F' =
-// -(m/H)(w'^2 + w w'') there are Horner sums; only a maximum inside needs F's coefficients
-// (the truncated product of w and w').
+// maximum on [0, s_end], not only at the step ends. F at the ends, and F' = -(m/H) g with
+// g = w'^2 + w w'', are Horner sums; a maximum inside (g < 0 at 0, > 0 at s_end) is the root
+// of g, by Newton's method (g' = 3 w' w'' + w w''') kept inside the bracket. F is flat there:
+// an error e in s moves the peak by ~F'' e^2, so a correction below 1e-8 ends it.
 void TrajectorySolve::note_series_peak(const double* w, int terms, double H, double s_end) {
   const double scale = mass_ / H, base = mass_ * drive_;
   const SpeedAt end = speed_at(w, terms, s_end);
   const double f0 = base - scale * w[0] * w[1], f_end = base - scale * end.w * end.dw;
   peak_ = std::max({peak_, f0, f_end});
-  const double rising_at_0 = -(w[1] * w[1] + 2 * w[0] * w[2]);
-  const double rising_at_end = -(end.dw * end.dw + end.w * end.d2w);
-  if (!(terms > 2 && rising_at_0 > 0 && rising_at_end < 0)) return;
-  double f[kMaxTerms + 1];
-  for (int n = 0; n < terms - 1; ++n) {
-    double sum = 0;  // (w w')_n = sum_j w_j (n - j + 1) w_(n-j+1)
-    for (int j = 0; j <= n; ++j) sum += w[j] * (n - j + 1) * w[n - j + 1];
-    f[n] = (n == 0 ? base : 0.0) - scale * sum;
+  const double g0 = w[1] * w[1] + 2 * w[0] * w[2], g_end = end.dw * end.dw + end.w * end.d2w;
+  if (!(terms > 2 && g0 < 0 && g_end > 0)) return;
+  double lo = 0, hi = s_end, s = s_end * g0 / (g0 - g_end);
+  for (int i = 0; i < 100; ++i) {
+    const SpeedAt at = speed_at(w, terms, s);
+    const double g = at.dw * at.dw + at.w * at.d2w, slope = 3 * at.dw * at.d2w + at.w * at.d3w;
+    (g > 0 ? hi : lo) = s;
+    double next = slope > 0 ? s - g / slope : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    const bool done = g == 0 || std::abs(next - s) <= 1e-8 || hi - lo <= 1e-16;
+    s = next;
+    if (done) break;
   }
-  peak_ = std::max(peak_, polynomial_max(f, terms - 1, s_end));
+  const SpeedAt top = speed_at(w, terms, s);
+  peak_ = std::max(peak_, base - scale * top.w * top.dw);
 }
 
 // The entry from z = 0 to full embedment. Returns `embedded` with (t_, y_end_) at z = L,
