@@ -149,8 +149,14 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
   // Fixed-rate samples for the CFC filter (and the history).
   dt_ = 1.0 / options.sample_rate_hz;
   reserve_samples();
-  record(0.0, y0_);
-  peak_ = force_samples_.back();
+  // The rigid nose without samples keeps no first sample either (its four vectors cost
+  // more to allocate than a depth-only solve's set-up): only its force, the first peak.
+  if (sampling_ || cap_) {
+    record(0.0, y0_);
+    peak_ = force_samples_.back();
+  } else {
+    peak_ = nose_force(y0_[kPath], y0_[kSpeed]);
+  }
   if (cap_) note_face_peak(0.0, y0_[kPath], face_samples_.back());
   std::copy(y0_, y0_ + 5, y_end_);
 }

@@ -234,8 +234,9 @@ TrajectorySolve::EntryEnd TrajectorySolve::series_entry(long& steps) {
   double z = 0, w = impact_.velocity_mps, t = 0, work = 0;
   StepSeries q;
   auto unsupported = [&] {
-    for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_}) h->resize(1);
-    peak_ = force_samples_.front();
+    if (sampling_)
+      for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_}) h->resize(1);
+    peak_ = nose_force(y0_[kPath], y0_[kSpeed]);  // the first sample's force
     std::copy(y0_, y0_ + 5, y_end_);
     steps = 0;
     return EntryEnd::unsupported;
