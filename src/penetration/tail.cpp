@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "penetration/sample_bound.hpp"
 #include "penetration/trajectory_solve.hpp"
 
 namespace soilpen::trajectory_detail {
@@ -42,6 +43,24 @@ double QuadraticTail::path_gain(double v0, double T, double tau) const {
     return -alpha_over_gamma_ / (k_ + b_) * tau + bounded / gamma_;
   }
   return (std::log1p((v0 + b_) * T) - 0.5 * std::log1p(s_ * T * T)) / gamma_ - b_ * tau;
+}
+
+double QuadraticTail::half_log(double T) const {
+  return 0.5 * std::log1p(s_ * T * T);
+}
+
+// ln(1 + x) = 2 atanh(y), y = x/(2 + x), = 2 (y + y^3/3 + ... + y^9/9) to below 1e-18
+// relative for |x| <= 0.02 (|y| <= 0.0102, the next term y^11/11); log1p otherwise. A step
+// of the tail's sampling has x = (v + b) T ~ 1e-2 at 10 kHz, where libm's log1p costs three
+// times this.
+static double log1p_small(double x) {
+  if (!(std::abs(x) <= 0.02)) return std::log1p(x);
+  const double y = x / (2 + x), y2 = y * y;
+  return 2 * y * (1 + y2 * (1.0 / 3 + y2 * (1.0 / 5 + y2 * (1.0 / 7 + y2 / 9))));
+}
+
+double QuadraticTail::path_gain(double v0, double T, double tau, double half_log) const {
+  return (log1p_small((v0 + b_) * T) - half_log) / gamma_ - b_ * tau;
 }
 
 double QuadraticTail::time_to(double v0, double v1, double& T1) const {
@@ -118,15 +137,47 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
     double T = tail.flow_parameter(tau);
     double v = tail.speed_after(v0, T), z = z0 + tail.path_gain(v0, T, tau);
     const double T_dt = tail.flow_parameter(dt_);
-    double ys[kMaxState];
-    while (true) {
-      fill(v, z, ys);
-      record(ts, ys);
-      if (cap_) note_face_peak(ts, ys[kPath], face_samples_.back());
-      ts = dt_ * static_cast<double>(t_samples_.size());
-      if (!(ts <= t1)) break;
-      z += tail.path_gain(v, T_dt, dt_);
+    // The step's ln(1 + s T^2)/2 once, not per sample; the rigid nose's force from the
+    // same coefficients, not from the moment table (the same sums, full embedment).
+    const bool saturates = tail.saturates(dt_);
+    const double half_log = saturates ? 0.0 : tail.half_log(T_dt);
+    auto advance = [&] {
+      z += saturates ? tail.path_gain(v, T_dt, dt_) : tail.path_gain(v, T_dt, dt_, half_log);
       v = tail.speed_after(v, T_dt);
+    };
+    if (cap_) {
+      double ys[kMaxState];
+      while (true) {
+        fill(v, z, ys);
+        record(ts, ys);
+        note_face_peak(ts, ys[kPath], face_samples_.back());
+        ts = dt_ * static_cast<double>(t_samples_.size());
+        if (!(ts <= t1)) break;
+        advance();
+      }
+    } else {
+      // The rigid nose: the grid's last index in (t0, t1] is known, so the histories grow
+      // once and are written in place (a push per sample and history cost ~20
+      // instructions). `end`: one past the last k with dt k <= t1 (dt k increases with k).
+      const std::size_t first = t_samples_.size();
+      std::size_t end = std::max(first + 1, static_cast<std::size_t>(t1 / dt_));
+      while (end > first + 1 && !(dt_ * static_cast<double>(end - 1) <= t1)) --end;
+      while (dt_ * static_cast<double>(end) <= t1) ++end;
+      detail::check_sample_bound(end - 1, options_.max_samples, options_.t_max_s,
+                                 options_.sample_rate_hz);
+      for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_})
+        h->resize(end);
+      double *tp = t_samples_.data(), *zp = path_samples_.data(), *vp = speed_samples_.data(),
+             *fp = force_samples_.data();
+      for (std::size_t k = first;;) {
+        tp[k] = ts;
+        zp[k] = z;
+        vp[k] = v;
+        fp[k] = v > 0 ? c0 + c1 * v + c2 * v * v : 0.0;
+        if (++k == end) break;
+        ts = dt_ * static_cast<double>(k);
+        advance();
+      }
     }
   }
   const double tau1 = t1 - t0;
