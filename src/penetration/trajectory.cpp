@@ -135,7 +135,7 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
     }
     depth_terms_.emplace(nose_, law_);
   }
-  extend_past_rest_ = v_stop_ == 0 && !cap_;  // trajectory_rhs.cpp, TrajectorySolve::rhs
+  extend_past_rest_ = v_stop_ == 0;  // trajectory_rhs.cpp, TrajectorySolve::continues_past_rest
   stop_when_settled_ = cap_ && options.stop_when_cap_settled;
   sampling_ = !stop_when_settled_ && options.sample_forces;
 

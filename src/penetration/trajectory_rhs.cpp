@@ -69,18 +69,33 @@ double TrajectorySolve::total_force(const double* y) const {
 }
 
 // Stopping at rest (v_stop = 0): the force law drops its static part at v = 0 (sigma_n = 0
-// for vn <= 0), so the right-hand side jumps there from -(F(0+)/m - drive) < 0 to +drive > 0
-// and no implicit Adams step can cross v = 0 (the corrector has no solution across a
-// sliding-mode jump): CVODE shrank its steps without end and hit the step bound. The body is
-// at rest there (the static strength holds it). So below v = 0 the right-hand side continues
-// the forces' limit v -> 0+ (continuous across v = 0), the integrator steps over v = 0 and
-// locates the root g0 = v; nothing past that root is used. Rigid nose only: with the cap
-// the face may still crush as v -> 0+ (R A_f above the zone's static load), so that limit
-// is not a continuous continuation of the coupled rates (and the sweep's cap runs stop).
+// for vn <= 0), so the right-hand side jumps there from -(F(0+)/m - drive) < 0 to +drive > 0:
+// v = 0 attracts from both sides (a sliding mode, the body held by the static strength). No
+// implicit Adams step can cross it (the corrector has no solution across the jump): CVODE
+// shrank its steps without end and hit the step bound. An explicit Runge-Kutta step (the cap's
+// Dormand-Prince) does not cross it either: its stages past v = 0 see +drive and pull the step
+// end back to v > 0, so g0 = v never changes sign at a step end and the steps chatter at the
+// velocity's absolute tolerance (1e-9 m/s) until the step bound (the safe S2-S6 cap at
+// R = 1e4 Pa, B = 1, C = 1e6 Pa s/m, 10 m/s, 90 deg: > 20000 steps after reaching 1e-9 m/s
+// in 125). So below v = 0 the right-hand side continues the forces' limit v -> 0+
+// (continuous across v = 0), the integrator steps over v = 0 and locates the root g0 = v;
+// nothing past that root is used. With the cap this limit is continuous only while the cap
+// does not crush as v -> 0+: bottomed out, or A_f R at most the current zone's static load
+// (crush rate 0 near v = 0, so the coupled rates are the rigid ones). When A_f R exceeds it
+// the face would stop in the soil while the body crushes the cap at its full speed as
+// v -> 0+ (the crush rate tends to v, the face force jumps), no continuous continuation;
+// the zone mode changes only at events, so the choice is fixed within a step.
+bool TrajectorySolve::continues_past_rest() const {
+  if (!extend_past_rest_) return false;
+  if (!cap_ || zone_mode_ >= 3) return true;
+  return cap_->face_area * law_.normal_stress(std::numeric_limits<double>::min()) <=
+         cap_->law.static_resistance_zone(zone_mode_);
+}
+
 int TrajectorySolve::rhs(const double* y_in, double* dy) const {
   double y_rest[5];
   const double* y = y_in;
-  if (extend_past_rest_ && !(y_in[kSpeed] > 0)) {
+  if (!(y_in[kSpeed] > 0) && continues_past_rest()) {
     std::copy(y_in, y_in + n_, y_rest);
     y_rest[kSpeed] = std::numeric_limits<double>::min();
     y = y_rest;

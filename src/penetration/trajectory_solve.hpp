@@ -54,6 +54,8 @@ class TrajectorySolve {
   CapForces cap_forces(const double* y) const;
   double nose_force(double z, double v) const;
   double total_force(const double* y) const;
+  // Whether the right-hand side continues the limit v -> 0+ below v = 0 (trajectory_rhs.cpp).
+  bool continues_past_rest() const;
   int rhs(const double* y_in, double* dy) const;
   void roots(const double* y, double* g) const;
   detail::OdeRhs rhs_function() const;

@@ -35,6 +35,8 @@ using soilpen::TrajectoryOptions;
 using soilpen::TrajectoryResult;
 
 const fs::path kTrainer = fs::path(SOILPEN_SOURCE_DIR) / "data" / "imitators" / "trainer.toml";
+const fs::path kSafeCap =
+    fs::path(SOILPEN_SOURCE_DIR) / "data" / "imitators" / "trainer_cap_s2s6_safe.toml";
 
 constexpr double kEnergyTolerance = 1e-5;
 // The step bound of the sweep: well above what any converging solve here takes (the sweep
@@ -102,8 +104,8 @@ std::string check(const TrajectoryResult& r, const Case& c, const TrajectoryOpti
   return "";
 }
 
-TEST(RobustnessSweep, ExtremeButLegalInputs) {
-  const soilpen::Imitator trainer = soilpen::read_imitator(kTrainer);
+void sweep(const fs::path& imitator_file) {
+  const soilpen::Imitator trainer = soilpen::read_imitator(imitator_file);
   ASSERT_TRUE(trainer.cap.has_value());
   const double stroke = trainer.cap->total_stroke_m();
 
@@ -163,6 +165,43 @@ TEST(RobustnessSweep, ExtremeButLegalInputs) {
   // none hits the step bound either (before, 2 of them did).
   EXPECT_EQ(numerical_errors, 0);
   for (std::size_t i = 0; i < failures.size() && i < 20; ++i) ADD_FAILURE() << failures[i];
+}
+
+TEST(RobustnessSweep, ExtremeButLegalInputs) {
+  sweep(kTrainer);
+}
+
+// The same sweep with the safe S2-S6 cap, whatever the default.
+TEST(RobustnessSweep, ExtremeButLegalInputsSafeCap) {
+  sweep(kSafeCap);
+}
+
+// The sweep's case that exposed the chattering at rest (trajectory_rhs.cpp,
+// TrajectorySolve::continues_past_rest), with the safe S2-S6 cap whatever the default: soft
+// static strength, a huge linear term, run to rest. The cap bottoms out (A_f R = 37 N is far
+// below every zone's load) and the body comes to rest before full embedment, so no closed-form
+// tail: the integrator itself must find v = 0. Before, it reached v ~ 1e-9 m/s in 125 steps
+// and then chattered there past 20000; now it stops at rest in 104 (bound 1000).
+TEST(RobustnessSweep, SafeCapStopsAtRestInSoftViscousSoil) {
+  const soilpen::Imitator trainer = soilpen::read_imitator(kSafeCap);
+  ASSERT_TRUE(trainer.cap.has_value());
+  ResistanceLaw law;
+  law.static_Pa = 1e4;
+  law.inertial_B = 1;
+  law.linear_Pa_s_per_m = 1e6;
+  law.density_kg_m3 = 1700;
+  const PenetrationModel model(trainer, law);
+  TrajectoryOptions o;
+  o.max_steps = kMaxSteps;
+  o.stop_velocity_mps = 0;
+  const Case c{law, 10.0, 90.0, 0.0, true};
+  const TrajectoryResult r = model.solve(ImpactConditions{10.0, 90.0}, o);
+  EXPECT_EQ(check(r, c, o, trainer.cap->total_stroke_m()), "");
+  EXPECT_EQ(r.stop_reason, StopReason::at_rest);
+  EXPECT_LT(r.steps, 1000);
+  ASSERT_TRUE(r.cap.has_value());
+  EXPECT_NEAR(r.cap->crush_m, trainer.cap->total_stroke_m(), 1e-12);  // bottomed out
+  EXPECT_LT(r.path_m, model.nose().nose_length_m());  // at rest before full embedment
 }
 
 // The same extremes through the command line: one `simulate` over the whole speed range at a
