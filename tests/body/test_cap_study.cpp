@@ -1,10 +1,9 @@
 // The study's results S1-S6 (docs/validation.md, the source study) as regression tests with the
-// default soil and imitator, whose [cap] holds the calibration of fits/cap_trainer.json (`soilpen
-// fit cap`; `soilpen fit cap --check` prints S1-S6 for any imitator). S3, S4 and S5 are met. S1, S2
-// and S6 are NOT met by the default: their tests are disabled rather than loosened (S6 holds
-// for the default cap under the stud-capsule criterion with assumed stud values: the test
-// S6_UnderStudContactDeeperCutsInitiateAtALowerSpeed). Measured with
-// `soilpen fit cap --check` (default soil, 80 deg), and why:
+// default soil and imitator, whose [cap] holds the safe S2-S6 calibration of
+// fits/cap_trainer_s2s6_safe.json (`soilpen fit cap --s1-weight 0.001 --interior-margins
+// --starts 8`; `soilpen fit cap --check` prints S1-S6 for any imitator). S2, S3, S4, S5 and S6
+// are met; S1 is NOT met by the default: its test is disabled rather than loosened. Measured
+// with `soilpen fit cap --check` (default soil, 80 deg), and why:
 //  - S1 vs S2 cannot both be met. While the cap crushes, the massless face transmits
 //    A_f sigma_n(u) at the face speed u = v - v_c, so per unit body travel the cap absorbs
 //    dE/dL = A_f sigma_n(u)(1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V): a ceiling whatever
@@ -12,28 +11,23 @@
 //    (vertical, 2.54 mm of travel at 80 deg) and the face at its bound 0.98 x calibre
 //    (80.36 mm) the ceiling at 45 m/s is 16.4 J = 0.505 % of the impact energy, reached only
 //    by a single zone crushing with the face at exactly u* = 25.5 m/s that ends exactly at
-//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default (fitted to all six alike,
-//    8 starts, recalibrated 2026-12-17) sits at 0.41 % with the crush ending after 1.92-3.03
-//    mm (S1 value 3.03 mm at 45 m/s).
-//    Two alternative caps show the trade: data/imitators/trainer_cap_s1.toml (designed by
-//    hand) meets S1 (2.07-2.43 mm), S3, S4, S5 at 0.20 %; data/imitators/trainer_cap_s2s6.toml
-//    (calibrated with S1 weighted 0.001, fits/cap_trainer_s2s6.json) meets S2 (0.81 %), S3,
-//    S4, S5, S6 (+3.89 J) with the crush ending after 4.5-38 mm. The soft derived law is
-//    the cause: a flat face on it sees only sigma_n(45 m/s) = 6.4 MPa.
-//  - S6 (deeper cuts raise the margin at 35 m/s) fails for the default (-1.13 J) and for
-//    trainer_cap_s1 (-2.67 J). The cuts thin every zone's ligament (t - d), so under the
-//    energy criterion a weakened cap absorbs less in every zone it crushed anyway (most in
-//    the thin fast zones S1 needs); it gains only if a zone intact at 35 m/s becomes
-//    crushable, and a zone near its limit then crawls: a 10 % overstress needs
-//    (v_c/(2 D_i D))^(1/4) = 0.1 in the Cowper-Symonds law, v_c ~ 0.09 m/s. S6 is met only
-//    with a short thick zone 3 intact at 35 m/s and a long crush beyond S1's 2.5 mm
-//    (trainer_cap_s2s6: ligaments 0.25, 1.63, 1.69 mm; zone 3, 0.16 mm long, intact at 35 m/s).
-//  - Why the S2-S6 cap is not the default: its first fit (2026-12-16) had its margin from 45
-//    m/s in a zone crushed with little reserve, P(no initiation) 0.017 at 45 m/s (crude MC,
-//    2000 samples, seed 1). Refitted twice on 2026-12-17 (after the model's numerics changed:
-//    dc70e11, then the Dormand-Prince cap solve) it is another cap each time; the present one
-//    gives 0.003 (0.0011-0.0065) at 45 m/s and 0.52 at 35 m/s, against 0.0065 (0.0035-0.011)
-//    and 0.406 for the default (the default before 2026-12-17: 0.0045 and 0.365).
+//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default, the Pareto point that
+//    misses least, takes 0.61 % at 45 m/s (S2) with the crush ending after 4.2-7.4 mm (S1
+//    value 7.39 mm at 45 m/s), and does not crush at 5 m/s (onset 6.24 m/s).
+//    The alternative caps show the trade: data/imitators/trainer_cap_s1.toml (designed by
+//    hand) meets S1 (2.07-2.43 mm), S3, S4, S5 at 0.20 %; data/imitators/trainer_cap_s3s5.toml
+//    (the cap of fits/cap_trainer.json, fitted to all six alike, the previous default) meets
+//    S3, S4, S5 at 0.41 % with the crush ending after 1.92-3.03 mm and misses S6 (-1.13 J);
+//    data/imitators/trainer_cap_s2s6.toml (S1 weighted 0.001, no handling constraint) meets
+//    S2-S6 but crushes from 2.45 m/s. The soft derived law is the cause: a flat face on it sees
+//    only sigma_n(45 m/s) = 6.4 MPa.
+//  - S6 (deeper cuts raise the margin at 35 m/s). The cuts thin every zone's ligament (t - d),
+//    so under the energy criterion a weakened cap absorbs less in every zone it crushed anyway
+//    (most in the thin fast zones S1 needs); it gains only if a zone intact at 35 m/s becomes
+//    crushable. The default's zone 3 (ligament 1.43 mm, 0.35 mm long) is intact at 35 m/s
+//    and crushes from 45 m/s; deeper cuts make it crushable at 35 m/s, so S6 is met, which
+//    needs a crush beyond S1's 2.5 mm. The previous default and trainer_cap_s1 miss S6
+//    (-1.13 J, -2.67 J).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,8 +70,8 @@ TEST(CapStudy, DISABLED_S1_CrushEndsWithinFirstTwoAndAHalfMillimetres) {
   }
 }
 
-// S2: the cap takes 0.5-2 % of the impact energy at 45 m/s.
-TEST(CapStudy, DISABLED_S2_CapTakesAboutOnePercentAt45) {
+// S2: the cap takes 0.5-2 % of the impact energy at 45 m/s (the default: 0.61 %).
+TEST(CapStudy, S2_CapTakesAboutOnePercentAt45) {
   EXPECT_GE(default_checks().energy_fraction_45, 0.005);
   EXPECT_LE(default_checks().energy_fraction_45, 0.02);
 }
@@ -104,12 +98,11 @@ TEST(CapStudy, S5_OnTheLimitAt35PositiveAbove) {
   for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold) << c.velocities[i];
 }
 
-// S6: a weakened cap (deeper cuts) raises the margin at 35 m/s. Not met under the default
-// criterion (cap_energy): cuts 0.2 mm deeper (the check's) -1.13 J; 0.1 mm deeper -1.47 J at
-// 35 m/s, and the initiation speed rises from 35.00 to 36.20 m/s (80 deg): the weakened cap
-// crushes through nearly the same stroke at a lower load, so it dissipates less.
-TEST(CapStudy, DISABLED_S6_DeeperCutsRaiseTheMarginAt35) {
-  EXPECT_GT(default_checks().weakened_margin_35_J, default_checks().margin_J[0]);
+// S6: a weakened cap (deeper cuts, the check's 0.2 mm) raises the margin at 35 m/s (the
+// default: +1.06 J, from 0 on the limit).
+TEST(CapStudy, S6_DeeperCutsRaiseTheMarginAt35) {
+  EXPECT_TRUE(check("S6").met()) << check("S6").value;
+  EXPECT_GT(default_checks().weakened_margin_35_J, default_checks().margin_J[0] + 0.5);
 }
 
 // The lowest impact speed (80 deg) in [lo, hi] at which `imitator` initiates, by bisection to
@@ -122,6 +115,41 @@ double initiation_speed(const Imitator& imitator, const ResistanceLaw& law, doub
     (model.solve({mid, 80}).cap->initiated ? hi : lo) = mid;
   }
   return hi;
+}
+
+// S6 under the default criterion (cap_energy): the default cap with deeper cuts initiates at
+// a lower speed, with a larger margin at 35 m/s. Its zone 3, intact at 35 m/s, becomes
+// crushable there, and the energy of its crush outweighs what the thinner zones 1-2 lose.
+// That takes cuts 0.2 mm deeper (the check's weakening; cut depth 0.1 -> 0.3 mm): margin at
+// 35 m/s 0 -> +1.06 J, initiation speed 35.00 -> 34.30 m/s. It is not monotone in the cut depth:
+// 0.05, 0.1, 0.15 mm deeper give -1.12, -1.87, -1.04 J (zone 3 still intact, zones 1-2 absorb
+// less), so the default misses S6 in the form "cuts 0.1 mm deeper" (the disabled test below), not
+// in the check's form. The test asks >= +0.5 J and >= 0.3 m/s lower (figures printed; 0.1 mm
+// deeper: 36.41 m/s).
+void expect_deeper_cuts_initiate_lower(double deeper_m) {
+  const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
+  const ResistanceLaw law = derive_soil_law(soil).law;
+  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer.toml");
+  Imitator weakened = imitator;
+  weakened.cap->cut_depth_m += deeper_m;
+  const CapResult d = *PenetrationModel(imitator, law).solve({35, 80}).cap;
+  const CapResult w = *PenetrationModel(weakened, law).solve({35, 80}).cap;
+  const double v_default = initiation_speed(imitator, law, 5, 60);
+  const double v_weakened = initiation_speed(weakened, law, 5, 60);
+  std::printf("cuts +%.2f mm: margin at 35 m/s %.4g -> %.4g J, initiation %.3f -> %.3f m/s\n",
+              deeper_m * 1e3, d.margin_J, w.margin_J, v_default, v_weakened);
+  EXPECT_GE(w.margin_J, d.margin_J + 0.5);
+  EXPECT_TRUE(w.initiated);
+  EXPECT_NEAR(v_default, 35, 0.05);  // calibrated on the limit at 35 m/s (S5)
+  EXPECT_LE(v_weakened, v_default - 0.3);
+}
+
+TEST(CapStudy, S6_CutsTwoTenthsDeeperInitiateAtALowerSpeed) {
+  expect_deeper_cuts_initiate_lower(0.2e-3);
+}
+
+TEST(CapStudy, DISABLED_S6_CutsOneTenthDeeperInitiateAtALowerSpeed) {
+  expect_deeper_cuts_initiate_lower(0.1e-3);
 }
 
 // S6 under the stud-capsule criterion (criterion = "stud_contact"): the default cap with cuts

@@ -142,7 +142,7 @@ TEST(CapCalibrationHandling, CrushOnsetIsWhereTheFaceForceReachesTheFirstZone) {
   const PenetrationModel model(imitator, law);
   EXPECT_EQ(model.solve({0.99 * v, 90}).cap->crush_m, 0);
   EXPECT_GT(model.solve({1.01 * v, 90}).cap->crush_m, 0);
-  // The default cap meets the constraint (onset 7.72 m/s; no initiation at 21 and 31.5 m/s).
+  // The default cap meets the constraint (onset 6.24 m/s; no initiation at 21 and 31.5 m/s).
   const HandlingCheck h = evaluate_handling(imitator, law, HandlingOptions{}, 80);
   EXPECT_TRUE(h.met()) << h.violation;
   EXPECT_FALSE(h.initiated_below[0]);
@@ -150,11 +150,13 @@ TEST(CapCalibrationHandling, CrushOnsetIsWhereTheFaceForceReachesTheFirstZone) {
 }
 
 // S6 is a fitted result: the objective is the sum of the six checks' violations (S1 by its
-// weight), so the default cap's S6 miss (-1.13 J at 35 m/s, violation 0.126) is in it, and
+// weight), so the S6 miss of the cap of fits/cap_trainer.json (trainer_cap_s3s5.toml, the
+// previous default: -1.13 J at 35 m/s, violation 0.126) is in it, and
 // removing S6's violation lowers the objective by exactly that amount. The handling
 // penalty lifts an unsafe cap above every safe one.
 TEST(CapCalibrationObjective, SixIsATermOfTheObjective) {
-  const Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer.toml");
+  const Imitator imitator =
+      read_imitator(default_data_dir() / "imitators" / "trainer_cap_s3s5.toml");
   const ResistanceLaw& law = test::derived_sand_law();
   const StudyChecks checks = evaluate_study_checks(imitator, law);
   const HandlingCheck safe = evaluate_handling(imitator, law, HandlingOptions{}, 80);
@@ -162,7 +164,7 @@ TEST(CapCalibrationObjective, SixIsATermOfTheObjective) {
   const auto s6 = std::find_if(checks.checks.begin(), checks.checks.end(),
                                [](const StudyCheck& c) { return c.id == "S6"; });
   ASSERT_NE(s6, checks.checks.end());
-  ASSERT_GT(s6->violation, 0.05);  // the default misses S6
+  ASSERT_GT(s6->violation, 0.05);  // the cap of fits/cap_trainer.json misses S6
   EXPECT_DOUBLE_EQ(calibration_objective(checks, safe, options), checks.total_violation());
   StudyChecks without = checks;
   for (StudyCheck& c : without.checks)

@@ -4,8 +4,9 @@
 // and must give the record's derived law, free constants, threshold and objective within 1e-9
 // relative. The fit is deterministic for a build; any change of the forward model's numerics sends
 // its search elsewhere (fits/README.md), and this test says so: refit the record with its command
-// and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The default record
-// takes 8 starts, ~30 s of CPU: label `long` (this executable's).
+// and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The records of 8
+// starts (the default cap's, fits/cap_trainer_s2s6_safe.json, and the previous default's,
+// fits/cap_trainer.json) take ~30 s of CPU each: label `long` (this executable's).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -74,7 +75,8 @@ void expect_record_reproduced(const std::string& name) {
   EXPECT_TRUE(near(cal.cap.energy_threshold_J, record["cap"]["energy_threshold_J"])) << name;
 }
 
-TEST(CapRecord, DefaultCalibrationIsReproducedByItsCommand) {
+// The previous default cap (data/imitators/trainer_cap_s3s5.toml).
+TEST(CapRecord, PreviousDefaultCalibrationIsReproducedByItsCommand) {
   expect_record_reproduced("cap_trainer.json");
 }
 
@@ -82,6 +84,7 @@ TEST(CapRecord, S2ToS6CalibrationIsReproducedByItsCommand) {
   expect_record_reproduced("cap_trainer_s2s6.json");
 }
 
+// The default cap (data/imitators/trainer.toml, trainer_cap_s2s6_safe.toml).
 TEST(CapRecord, S2ToS6CalibrationUnderTheHandlingConstraintIsReproducedByItsCommand) {
   expect_record_reproduced("cap_trainer_s2s6_safe.json");
 }

@@ -1123,17 +1123,17 @@ TEST_F(IoTest, Sha256FileUnreadable) {
 
 namespace {
 
-// The real trainer.toml holds the cap of fits/cap_trainer.json (pasted at full precision:
-// the same doubles, up to the mm -> m -> mm round trip here, 1e-15), with the same body and
-// nose as the fixture.
-TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
-  const soilpen::Imitator im = soilpen::read_imitator(kImitatorToml);
+// An imitator file holds the cap of a fit record (pasted at full precision: the same doubles,
+// up to the mm -> m -> mm round trip here, 1e-15), with the same body and nose as the fixture.
+void expect_cap_of_record(const fs::path& imitator, const std::string& record_name) {
+  SCOPED_TRACE(imitator.filename().string() + " against " + record_name);
+  const soilpen::Imitator im = soilpen::read_imitator(imitator);
   const soilpen::Imitator fixture = soilpen::read_imitator(kCapFixtureToml);
   EXPECT_EQ(im.mass_kg, fixture.mass_kg);
   EXPECT_EQ(im.diameter_m, fixture.diameter_m);
   EXPECT_EQ(im.nose.crh, fixture.nose.crh);
   ASSERT_TRUE(im.cap.has_value());
-  std::ifstream in(fs::path(SOILPEN_SOURCE_DIR) / "fits" / "cap_trainer.json");
+  std::ifstream in(fs::path(SOILPEN_SOURCE_DIR) / "fits" / record_name);
   const nlohmann::json record = nlohmann::json::parse(in);
   const nlohmann::json& cap = record.at("cap");
   auto near = [](double a, double b) { return std::abs(a - b) <= 1e-15 * std::abs(b); };
@@ -1151,6 +1151,13 @@ TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
         << i;
   }
   EXPECT_EQ(im.cap->cut_depth_m * 1e3, cap.at("cut_depth_mm").get<double>());
+}
+
+// The default trainer.toml holds the safe S2-S6 cap of fits/cap_trainer_s2s6_safe.json; the
+// previous default, the cap of fits/cap_trainer.json, is kept in trainer_cap_s3s5.toml.
+TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
+  expect_cap_of_record(kImitatorToml, "cap_trainer_s2s6_safe.json");
+  expect_cap_of_record(kData / "imitators" / "trainer_cap_s3s5.toml", "cap_trainer.json");
 }
 
 }  // namespace
