@@ -24,8 +24,9 @@ namespace {
 
 using namespace soilpen;  // NOLINT(google-build-using-namespace)
 
-const std::vector<std::string> kCaps = {"trainer.toml", "trainer_cap_s1.toml",
-                                        "trainer_cap_s2s6.toml", "trainer_cap_s2s6_safe.toml"};
+const std::vector<std::string> kCaps = {"trainer.toml", "trainer_cap_s3s5.toml",
+                                        "trainer_cap_s1.toml", "trainer_cap_s2s6.toml",
+                                        "trainer_cap_s2s6_safe.toml"};
 
 Imitator shipped(const std::string& file) {
   return read_imitator(default_data_dir() / "imitators" / file);
@@ -83,9 +84,10 @@ TEST(ShippedCaps, NoCrushAsTheImpactSpeedGoesToZero) {
 // Handling safety: the default cap (trainer.toml) is intact after a 5 m/s impact (a drop of
 // v^2/(2 g) = 1.27 m) into the default soil, at 90 and at 45 deg. Why it is not a knife
 // edge: the massless face meets its highest force at the impact speed (sigma_n rises with
-// speed and the body only slows), A_f sigma_n(5 m/s) = 2.19 kN, 0.62 of zone 1's static
-// resistance (1 + mu_bc) P_1 = 3.53 kN; zone 1 starts to crush only from v* = 7.72 m/s (a
-// 3.0 m drop). The test asks v* >= 6 m/s (1.2 x the handling speed, 1.8 m), so a cap that
+// speed and the body only slows), A_f sigma_n(5 m/s) = 1.60 kN, 0.79 of zone 1's static
+// resistance (1 + mu_bc) P_1 = 2.04 kN; zone 1 starts to crush only from v* = 6.24 m/s (a
+// 2.0 m drop; the previous default, trainer_cap_s3s5.toml: 2.19 kN, 0.62 of 3.53 kN, 7.72
+// m/s). The test asks v* >= 6 m/s (1.2 x the handling speed, 1.8 m), so a cap that
 // passes does so with a margin, and then zero crush and zero cap energy exactly (no zone
 // ever reaches its load), and the face's peak equal to the closed form A_f sigma_n(5) to
 // 1e-9. The S2-S6 cap (trainer_cap_s2s6.toml) fails this: it crushes 1.18 mm and takes
