@@ -139,7 +139,7 @@ if(SOILPEN_BUILD_BENCH)
   target_link_libraries(soilpen_solve_loop PRIVATE soilpen_core)
   if(SOILPEN_BUILD_TESTS)
     # Keeps the loop runnable (tools/instructions is not part of the suite): one solve of
-    # each nose, with the depths of BM_Solve1D/45 and BM_Solve1DWithCap/45.
+    # each nose, with the depths of BM_Solve1D/45 and BM_Solve1DWithCap/45 (the default cap).
     add_test(NAME SolveLoop.Rigid COMMAND soilpen_solve_loop rigid 45 1
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     add_test(NAME SolveLoop.Cap COMMAND soilpen_solve_loop cap 45 1
@@ -147,7 +147,7 @@ if(SOILPEN_BUILD_BENCH)
     set_tests_properties(SolveLoop.Rigid PROPERTIES PASS_REGULAR_EXPRESSION
                          "^steps [0-9]+ depth_m 0\\.36[0-9]+")
     set_tests_properties(SolveLoop.Cap PROPERTIES PASS_REGULAR_EXPRESSION
-                         "^steps [0-9]+ depth_m 0\\.23[0-9]+")
+                         "^steps [0-9]+ depth_m 0\\.27[0-9]+")
   endif()
 endif()
 

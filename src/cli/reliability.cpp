@@ -530,6 +530,17 @@ void run_reliability(const ReliabilityArgs& args, std::ostream& out) {
         evidence->successes, evidence->trials,
         e["contradicts_model"].get<bool>() ? "contradicts" : "is consistent with",
         e["record_probability"].get<double>(), p_failure);
+    if (e["contradicts_model"].get<bool>()) {
+      // Why, in the record's own terms: the failures the model expects against those seen.
+      // Which of its parts is off (the threshold's calibration, the spec's scatter, the
+      // model) the record cannot say.
+      out << fmt::format(
+          "Why: the model expects {:.3g} failures in {} trials and the record has {}; the "
+          "model's P_f is too high for it: its threshold calibration, the spec's scatter or "
+          "the model differ from the tested rounds.\n",
+          p_failure * static_cast<double>(evidence->trials), evidence->trials,
+          evidence->trials - evidence->successes);
+    }
   }
 }
 

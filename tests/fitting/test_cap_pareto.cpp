@@ -50,7 +50,9 @@ TEST(CapPareto, SmallFrontIsNonDominatedSafeAndReproducible) {
     const CapParetoPoint& p = front.points[i];
     for (std::size_t j = 0; j < front.points.size(); ++j)
       EXPECT_FALSE(dominates(front.points[j].violation, p.violation)) << j << " over " << i;
-    if (i > 0) EXPECT_LE(p.met(), front.points[i - 1].met()) << i;
+    if (i > 0) {
+      EXPECT_LE(p.met(), front.points[i - 1].met()) << i;
+    }
     Imitator candidate = imitator;
     candidate.cap = p.cap;
     EXPECT_GE(cap_crush_onset_speed_mps(p.cap, law), 5.0) << i;
