@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 
 #include "cap_problem.hpp"
 #include "numerics/option_check.hpp"
@@ -63,15 +64,17 @@ double cap_crush_onset_speed_mps(const CapSpec& cap, const ResistanceLaw& law) {
   return (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
 }
 
-HandlingCheck evaluate_handling(const Imitator& imitator, const ResistanceLaw& law,
-                                const HandlingOptions& options, double angle_deg) {
-  if (!imitator.cap) throw std::invalid_argument("the handling check needs a cap");
+namespace {
+
+// The handling check on `model`, the imitator's forward model under `law`.
+HandlingCheck handling_on(const PenetrationModel& model, const Imitator& imitator,
+                          const ResistanceLaw& law, const HandlingOptions& options,
+                          double angle_deg) {
   HandlingCheck out;
   out.crush_onset_mps = cap_crush_onset_speed_mps(*imitator.cap, law);
   const double v_safe = options.no_crush_speed_mps;
   if (v_safe > 0) out.violation += std::max(0.0, (v_safe - out.crush_onset_mps) / v_safe);
   if (options.initiation_limit_mps > 0) {
-    const PenetrationModel model(imitator, law);
     const double threshold = imitator.cap->initiation_threshold_J();
     for (std::size_t i = 0; i < 2; ++i) {
       const double v = options.below_limit_fractions[i] * options.initiation_limit_mps;
@@ -84,6 +87,17 @@ HandlingCheck evaluate_handling(const Imitator& imitator, const ResistanceLaw& l
     }
   }
   return out;
+}
+
+StudyChecks study_checks_on(const PenetrationModel& model, const Imitator& imitator,
+                            const ResistanceLaw& law, const StudyCheckOptions& options);
+
+}  // namespace
+
+HandlingCheck evaluate_handling(const Imitator& imitator, const ResistanceLaw& law,
+                                const HandlingOptions& options, double angle_deg) {
+  if (!imitator.cap) throw std::invalid_argument("the handling check needs a cap");
+  return handling_on(PenetrationModel(imitator, law), imitator, law, options, angle_deg);
 }
 
 double massless_face_ceiling_speed_mps(const ResistanceLaw& law, double V) {
@@ -114,8 +128,26 @@ double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& 
 StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
                                   const StudyCheckOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("study checks need an imitator with a cap");
-  StudyChecks out;
+  return study_checks_on(PenetrationModel(imitator, law), imitator, law, options);
+}
+
+namespace cap_detail {
+
+CapAssessment assess_cap(const Imitator& imitator, const ResistanceLaw& law,
+                         const StudyCheckOptions& checks, const HandlingOptions& handling) {
+  if (!imitator.cap) throw std::invalid_argument("study checks need an imitator with a cap");
   const PenetrationModel model(imitator, law);
+  return {study_checks_on(model, imitator, law, checks),
+          handling_on(model, imitator, law, handling, checks.angle_deg)};
+}
+
+}  // namespace cap_detail
+
+namespace {
+
+StudyChecks study_checks_on(const PenetrationModel& model, const Imitator& imitator,
+                            const ResistanceLaw& law, const StudyCheckOptions& options) {
+  StudyChecks out;
   double s1 = 0, s3 = 0, worst_peak_ratio = 0;
   for (std::size_t i = 0; i < out.velocities.size(); ++i) {
     const TrajectoryResult r = model.solve({out.velocities[i], options.angle_deg});
@@ -174,6 +206,8 @@ StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw&
   };
   return out;
 }
+
+}  // namespace
 
 namespace {
 
@@ -242,10 +276,9 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
   optimizer.local_xtol_rel = 1e-6;
   optimizer.stop_value = 0;
   const Objective objective = [&](const std::vector<double>& values) {
-    const Imitator candidate = problem.imitator_for(values);
-    return calibration_objective(
-        evaluate_study_checks(candidate, law, options.checks),
-        evaluate_handling(candidate, law, options.handling, options.checks.angle_deg), options);
+    const cap_detail::CapAssessment a =
+        cap_detail::assess_cap(problem.imitator_for(values), law, options.checks, options.handling);
+    return calibration_objective(a.checks, a.handling, options);
   };
   OptimizationReport best_report;
   for (int start = 0; start < options.starts; ++start) {
@@ -262,8 +295,10 @@ CapCalibration calibrate_cap(const Imitator& imitator, const ResistanceLaw& law,
   const std::vector<double> x = best_report.values;
   const Imitator best = problem.imitator_for(x);
   out.cap = *best.cap;
-  out.checks = evaluate_study_checks(best, law, options.checks);
-  out.handling = evaluate_handling(best, law, options.handling, options.checks.angle_deg);
+  cap_detail::CapAssessment assessed =
+      cap_detail::assess_cap(best, law, options.checks, options.handling);
+  out.checks = std::move(assessed.checks);
+  out.handling = assessed.handling;
   out.objective = calibration_objective(out.checks, out.handling, options);
   out.nlopt_result =
       best_report.local_result.empty() ? best_report.global_result : best_report.local_result;

@@ -116,9 +116,10 @@ CapParetoFront cap_pareto_front(const Imitator& imitator, const ResistanceLaw& l
   // violations, or nothing for an unsafe cap.
   const auto evaluate = [&](const std::vector<double>& x) -> std::optional<CapParetoPoint> {
     const Imitator candidate = problem.imitator_for(x);
-    const StudyChecks checks = evaluate_study_checks(candidate, law, cal.checks);
-    const HandlingCheck handling =
-        evaluate_handling(candidate, law, cal.handling, cal.checks.angle_deg);
+    const cap_detail::CapAssessment assessed =
+        cap_detail::assess_cap(candidate, law, cal.checks, cal.handling);
+    const StudyChecks& checks = assessed.checks;
+    const HandlingCheck& handling = assessed.handling;
     ++out.evaluations;
     if (!handling.met()) return std::nullopt;
     ++out.feasible;

@@ -12,6 +12,16 @@
 
 namespace soilpen::cap_detail {
 
+/// A cap's study checks and handling check from one forward model of it (the checks' solves
+/// and the handling's share its nose tables); the same as evaluate_study_checks and
+/// evaluate_handling (at the checks' angle) called apart.
+struct CapAssessment {
+  StudyChecks checks;
+  HandlingCheck handling;
+};
+CapAssessment assess_cap(const Imitator& imitator, const ResistanceLaw& law,
+                         const StudyCheckOptions& checks, const HandlingOptions& handling);
+
 /// x = (collapse coefficient, face diameter mm, zone strokes mm x3, zone thicknesses mm x3),
 /// started at the imitator's cap (clamped into the bounds). The face stays within 0.98 of the
 /// calibre; the thicknesses stay above the cut plus S6's extra cut, so the weakened cap
