@@ -45,12 +45,14 @@ bool TrajectorySolve::check_cap_settled(const double* y) {
 void TrajectorySolve::inertial_event(const detail::OdeStep& step) {
   double* y = y_end_;
   const double v = y[kSpeed], u = y[kFaceSpeed];
-  const double common = (cap_->body_mass * v + cap_->face_mass * u) / mass_;
-  if (zone_mode_ >= 3) {
-    if (!face_sliding_) return;  // bottomed out before: the face moves with the body
+  // The plastic impact of face and body: the common speed, the loss to the cap.
+  const auto stick = [&] {
     if (v > u) y[kCapEnergy] += 0.5 * cap_->reduced_mass * (v - u) * (v - u);
-    y[kSpeed] = y[kFaceSpeed] = common;
+    y[kSpeed] = y[kFaceSpeed] = (cap_->body_mass * v + cap_->face_mass * u) / mass_;
     face_sliding_ = false;
+  };
+  if (zone_mode_ >= 3) {
+    if (face_sliding_) stick();  // else bottomed out before: the face moves with the body
     return;
   }
   if (face_sliding_ && step.root_direction[5] < 0) {
@@ -58,9 +60,7 @@ void TrajectorySolve::inertial_event(const detail::OdeStep& step) {
     // that relative speed (its loss, ~1e-8 mu J, to the cap, so that the balance stays exact).
     // At v = u, d(v - u)/dt = (N - P_s) M/(m_f M_b): the face stays stuck while N is below the
     // wall's load at the stick rate, and slides again where it exceeds it.
-    if (v > u) y[kCapEnergy] += 0.5 * cap_->reduced_mass * (v - u) * (v - u);
-    y[kSpeed] = y[kFaceSpeed] = common;
-    face_sliding_ = false;
+    stick();
   } else if (!face_sliding_ && step.root_direction[5] > 0) {
     y[kFaceSpeed] = v;
     face_sliding_ = true;
