@@ -50,17 +50,6 @@ void TrajectorySolve::note_face_peak(double t, double path, double face) {
   }
 }
 
-// Samples inside (t_, t_end] from the integrator's interpolant.
-void TrajectorySolve::sample_interpolant(const detail::OdeSolver& solver, double t_end) {
-  double ys[kMaxState];
-  for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
-       ts += dt_) {
-    solver.interpolate(ts, ys);
-    record(ts, ys);
-    if (cap_) note_face_peak(ts, ys[kPath], face_samples_.back());
-  }
-}
-
 // The last sample: the stop itself, unless it falls on the sampling grid.
 void TrajectorySolve::record_stop_sample() {
   if (reason_ == StopReason::at_rest) {  // the root, not its round-off

@@ -80,7 +80,6 @@ void TrajectorySolve::note_step_end(const double* y) {
 }
 
 void TrajectorySolve::integrate() {
-  detail::OdeSolver& solver = this->solver();
   long steps = 0;
   // A flat nose without a cap is fully embedded at once: the whole run in closed form.
   bool done = try_closed_form_tail(0.0, y_end_, false, false), tail_done = done;
@@ -96,9 +95,7 @@ void TrajectorySolve::integrate() {
       from_embedment = !done;
     }
   }
-  if (from_embedment) {
-    solver.reset(t_, y_end_, rhs_function(), roots_function(), ode_);
-  } else if (!done) {
+  if (!done) {
     // With the cap the face meets the soil at full speed: the crush starts at once from
     // zero, and the integrator's own first-step estimate, ruled by the absolute floor of the
     // crush (1e-12 m) against its rate (~10 m/s), is ~1e-14 s, from which the step grows
@@ -106,43 +103,56 @@ void TrajectorySolve::integrate() {
     // the time the face takes to cross the first zone at impact speed is a step on which
     // the rates change little; the error test rejects and shrinks it if not.
     detail::OdeOptions first = ode_;
-    if (cap_) first.initial_step = 0.01 * cap_->law.spec().zones[0].stroke_m / impact_.velocity_mps;
-    solver.reset(0.0, y0_, rhs_function(), roots_function(), first);
-  }
-  while (!done) {
-    if (++steps > options_.max_steps)
-      throw NumericalError("trajectory: more than " + std::to_string(options_.max_steps) +
-                           " integrator steps before a stop event");
-    const auto step = solver.step(options_.t_max_s);
-    sample_interpolant(solver, step.t);
-    t_ = step.t;
-    const double* y = solver.state();
-    note_step_end(y);
-    if (step.root_found && step.root_direction[0] != 0) {
-      reason_ = v_stop_ > 0 ? StopReason::stop_velocity : StopReason::at_rest;
-      done = true;
-    } else if (step.stop_time_reached || t_ >= options_.t_max_s) {
-      reason_ = StopReason::t_max;
-      done = true;
-    } else if (step.root_found) {
-      if (on_event(step, y, solver)) {
-        done = tail_done = true;  // y_end_ is the final state
-        break;
-      }
-    } else if (check_cap_settled(y) && stop_when_settled_) {
-      reason_ = StopReason::cap_settled;
-      done = true;
+    if (cap_ && !from_embedment)
+      first.initial_step = 0.01 * cap_->law.spec().zones[0].stroke_m / impact_.velocity_mps;
+    const double t0 = from_embedment ? t_ : 0.0;
+    const double* start = from_embedment ? y_end_ : y0_;
+    if (own_cap_stepper()) {
+      CapStepper stepper(n_, 8, RhsCall{this}, RootsCall{this});
+      stepper.reset(t0, start, first);
+      tail_done = step_loop(stepper, steps);
+    } else {
+      SundialsStepper stepper{solver(), *this};
+      stepper.reset(t0, start, first);
+      tail_done = step_loop(stepper, steps);
     }
   }
-  if (!tail_done) std::copy(solver.state(), solver.state() + n_, y_end_);
   result_.steps = steps;
   record_stop_sample();
 }
 
+template <class Stepper>
+bool TrajectorySolve::step_loop(Stepper& stepper, long& steps) {
+  while (true) {
+    if (++steps > options_.max_steps)
+      throw NumericalError("trajectory: more than " + std::to_string(options_.max_steps) +
+                           " integrator steps before a stop event");
+    const auto step = stepper.step(options_.t_max_s);
+    sample_interpolant(stepper, step.t);
+    t_ = step.t;
+    const double* y = stepper.state();
+    note_step_end(y);
+    if (step.root_found && step.root_direction[0] != 0) {
+      reason_ = v_stop_ > 0 ? StopReason::stop_velocity : StopReason::at_rest;
+      break;
+    } else if (step.stop_time_reached || t_ >= options_.t_max_s) {
+      reason_ = StopReason::t_max;
+      break;
+    } else if (step.root_found) {
+      if (on_event(step, y)) return true;  // y_end_ is the final state
+      stepper.reset(t_, y_end_, restart_options(stepper.last_step()));
+    } else if (check_cap_settled(y) && stop_when_settled_) {
+      reason_ = StopReason::cap_settled;
+      break;
+    }
+  }
+  std::copy(stepper.state(), stepper.state() + n_, y_end_);
+  return false;
+}
+
 // An event other than the stop at state y: the cap's bookkeeping, then the settled stop or
-// the closed-form tail (true: the run is over, y_end_ final) or a restart of the integrator.
-bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y,
-                               detail::OdeSolver& solver) {
+// the closed-form tail (true: the run is over, y_end_ final).
+bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y) {
   std::copy(y, y + n_, y_end_);
   if (cap_ && step.root_direction[7] > 0 && !cap_result_.stud_reached_capsule) {
     // The crush rate just before the stud meets the capsule (in the zone ending here).
@@ -178,24 +188,25 @@ bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y,
     reason_ = StopReason::cap_settled;
     return true;
   }
-  if (try_closed_form_tail(t_, y_end_, step.root_direction[1] > 0,
-                           cap_ && step.root_direction[5] < 0))
-    return true;
-  // A kink or a jump in the force law: restart the integrator here. CVODE (rigid nose,
-  // full embedment): its multistep history restarts at order 1, and half the last step
-  // is a good first one (the solution is as smooth on this side). Dormand-Prince (cap):
-  // a one-step method at full order on a right-hand side that is smooth from here on
-  // (the zone is a mode changed only here), so the last step size is as good a first
-  // one after a zone end as after a kink (the integrator's estimate, ~1e-8 s, cost ~3
-  // steps per restart).
+  return try_closed_form_tail(t_, y_end_, step.root_direction[1] > 0,
+                              cap_ && step.root_direction[5] < 0);
+}
+
+// A kink or a jump in the force law: restart the integrator at y_end_. CVODE (rigid nose,
+// full embedment): its multistep history restarts at order 1, and half the last step
+// is a good first one (the solution is as smooth on this side). Dormand-Prince (cap):
+// a one-step method at full order on a right-hand side that is smooth from here on
+// (the zone is a mode changed only here), so the last step size is as good a first
+// one after a zone end as after a kink (the integrator's estimate, ~1e-8 s, cost ~3
+// steps per restart).
+detail::OdeOptions TrajectorySolve::restart_options(double last_step) {
   detail::OdeOptions restart = ode_;
-  restart.initial_step = (cap_ ? 1.0 : 0.5) * solver.last_step();
+  restart.initial_step = (cap_ ? 1.0 : 0.5) * last_step;
   if (cap_ && !cap_->inertial()) {  // the crush rate jumps at a zone end: Newton's guess
     const double rate = cap_forces(y_end_).crush_rate;
     if (rate > 0) crush_guess_ = rate;
   }
-  solver.reset(t_, y_end_, rhs_function(), roots_function(), restart);
-  return false;
+  return restart;
 }
 
 }  // namespace soilpen::trajectory_detail

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "numerics/dormand_prince.hpp"
 #include "numerics/ode.hpp"
 #include "penetration/depth_strength.hpp"
 #include "penetration/sample_bound.hpp"
@@ -74,10 +75,45 @@ class TrajectorySolve {
   detail::OdeRhs rhs_function() const;
   detail::OdeRoots roots_function() const;
   detail::OdeSolver& solver() const;
+  // The massless cap's own Dormand-Prince integrator (numerics/dormand_prince.hpp) calls the
+  // right-hand side and the roots directly, without SUNDIALS' vectors and std::function.
+  struct RhsCall {
+    const TrajectorySolve* solve;
+    int operator()(const double* y, double* dy) const { return solve->rhs(y, dy); }
+  };
+  struct RootsCall {
+    const TrajectorySolve* solve;
+    void operator()(const double* y, double* g) const { solve->roots(y, g); }
+  };
+  using CapStepper = detail::DormandPrince<kMaxState, 8, RhsCall, RootsCall>;
+  // SUNDIALS' integrators behind the same interface as CapStepper, for the loop.
+  struct SundialsStepper {
+    detail::OdeSolver& solver;
+    const TrajectorySolve& solve;
+    void reset(double t0, const double* y0, const detail::OdeOptions& options) {
+      solver.reset(t0, y0, solve.rhs_function(), solve.roots_function(), options);
+    }
+    detail::OdeStep step(double t_stop) { return solver.step(t_stop); }
+    const double* state() const { return solver.state(); }
+    void interpolate(double t, double* y) const { solver.interpolate(t, y); }
+    double last_step() const { return solver.last_step(); }
+  };
+  // Whether the cap's run takes CapStepper (the default integrator, the massless face).
+  bool own_cap_stepper() const {
+    return cap_ && !cap_->inertial() && options_.integrator == TrajectoryIntegrator::series;
+  }
   // trajectory_events.cpp: the loop, the events, the cap's settling point.
   bool check_cap_settled(const double* y);
   void integrate();
-  bool on_event(const detail::OdeStep& step, const double* y, detail::OdeSolver& solver);
+  // The steps of one integrator from its reset on; true: the run ended in the closed-form
+  // tail or at the settling point (y_end_ final), false: y_end_ is the integrator's state.
+  template <class Stepper>
+  bool step_loop(Stepper& stepper, long& steps);
+  // An event other than the stop at state y: the cap's bookkeeping, then the settled stop or
+  // the closed-form tail (true: the run is over, y_end_ final); false: restart from y_end_
+  // with the options restart_options gives.
+  bool on_event(const detail::OdeStep& step, const double* y);
+  detail::OdeOptions restart_options(double last_step);
   void note_step_end(const double* y);
   // trajectory_series.cpp: the rigid entry by Taylor series in the path.
   enum class EntryEnd { embedded, stopped, unsupported };
@@ -100,7 +136,17 @@ class TrajectorySolve {
     force_samples_.push_back(force);
   }
   void note_face_peak(double t, double path, double face);
-  void sample_interpolant(const detail::OdeSolver& solver, double t_end);
+  // Samples inside (t_, t_end] from the integrator's interpolant.
+  template <class Stepper>
+  void sample_interpolant(const Stepper& stepper, double t_end) {
+    double ys[kMaxState];
+    for (double ts = dt_ * static_cast<double>(t_samples_.size()); sampling_ && ts <= t_end;
+         ts += dt_) {
+      stepper.interpolate(ts, ys);
+      record(ts, ys);
+      if (cap_) note_face_peak(ts, ys[kPath], face_samples_.back());
+    }
+  }
   void record_stop_sample();
   void assemble();
   void filter_and_history();
