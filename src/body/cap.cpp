@@ -1,5 +1,6 @@
 #include "soilpen/body/cap.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -117,7 +118,8 @@ double CapCrushLaw::resistance(int zone, double crush_rate) const {
 // (a third of a Monte Carlo sample's instructions were here). The bracket is updated before the
 // safeguard is applied, so a bisection step is a real step (not the point just evaluated).
 double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& soil, double v,
-                               double start) const {
+                               double start, double* rate_slope) const {
+  if (rate_slope) *rate_slope = 0;
   if (zone < 0 || zone >= 3 || !(v > 0)) return 0;
   const double p_static = static_load_[zone];
   if (face_area * soil.normal_stress(v) <= p_static) return 0;
@@ -129,14 +131,27 @@ double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& 
     const double p = resistance(zone, vc);
     const double face = face_area * soil.normal_stress(v - vc);
     const double value = face - p;
-    if (std::abs(value) <= std::numeric_limits<double>::epsilon() * (face + p)) return vc;
     // h' = -A sigma_n'(v - vc) - P'(vc), P' = (P - P_s)/(q vc) for Cowper-Symonds.
     const double dp = (p - p_static) * inv_q / vc;
-    const double slope = -face_area * (rho_b2 * (v - vc) + soil.linear_Pa_s_per_m) - dp;
+    const double face_slope = face_area * (rho_b2 * (v - vc) + soil.linear_Pa_s_per_m);
+    const double slope = -face_slope - dp;
+    const auto done = [&](double root) {
+      if (rate_slope) *rate_slope = face_slope / (face_slope + dp);
+      return root;
+    };
+    if (std::abs(value) <= std::numeric_limits<double>::epsilon() * (face + p)) return done(vc);
     (value > 0 ? lo : hi) = vc;
     double next = vc - value / slope;
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - vc) <= 4 * std::numeric_limits<double>::epsilon() * vc) return next;
+    const bool newton = next > lo && next < hi;
+    if (!newton) next = 0.5 * (lo + hi);
+    const double step = std::abs(next - vc);
+    if (step <= 4 * std::numeric_limits<double>::epsilon() * vc) return done(next);
+    // A Newton step below 1e-8 of both vc and the face speed v - vc: the next iterate's
+    // error, ~ (h''/2h') step^2 with |h''/h'| ~ 1/vc (the Cowper-Symonds power) or
+    // 1/(v - vc) (the soil's quadratic law, where a large static strength leaves the face
+    // a vanishing speed), is ~1e-16 of both, the root to its last bits without another
+    // evaluation (one of the 3-5 a call took).
+    if (newton && step <= 1e-8 * std::min(vc, v - vc)) return done(next);
     vc = next;
   }
   return vc;  // 200 bisections would have reached the last bit long before

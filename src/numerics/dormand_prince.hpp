@@ -8,7 +8,7 @@
 // fifth-order solution propagated (local extrapolation), the difference of the embedded
 // pair as the error estimate, in the weighted RMS norm of the step's larger end values,
 //     err = sqrt(mean_i ((y5_i - y4_i) / (atol_i + rtol max(|y0_i|, |y1_i|)))^2),
-// a step accepted for err <= 1, the next one h 0.9 err^(-1/5) within [0.2 h, 10 h] (no
+// a step accepted for err <= 1, the next one h 0.9 err^(-1/5) within [0.2 h, 4 h] (no
 // growth right after a rejection). Dense output: the fourth-order continuous extension of
 // Hairer, Norsett & Wanner (Solving ODEs I, 2nd ed., II.6, the coefficients of DOPRI5's
 // CONTD5), free of extra evaluations.
@@ -16,8 +16,10 @@
 // root in the step by the Illinois method on g_i of the dense output, to a time tolerance of
 // 100 ulp of (|t| + |h|) (as SUNDIALS' root finders); the step is cut at the earliest root,
 // on the side where the sign has changed, and every g_i whose sign changed by then is
-// reported with its direction (+1 rising, -1 falling). A g_i exactly 0 at a step's start
-// counts from the next step's end (a restart on a root).
+// reported with its direction (+1 rising, -1 falling). The state at the root is a step of
+// the method from the step's start to it (the dense output's error, not the step's, would
+// be the state's). A g_i exactly 0 at a step's start, or still on its old side at a
+// restart on its root, counts from the next step's end.
 #pragma once
 
 #include <algorithm>
@@ -49,6 +51,13 @@ class DormandPrince {
     attempts_ = 0;
     evaluate(y_, f_);
     roots_(y_, g_);
+    // A restart on a root the last step reported: a g_i still on its old side there (the
+    // state at the root is the method's step to it, g_i's root the dense output's) has
+    // been crossed all the same, and is not reported again.
+    for (int i = 0; i < root_count_; ++i) {
+      if (crossed_[i] != 0 && sign(g_[i]) == crossed_[i]) g_[i] = 0;
+      crossed_[i] = 0;
+    }
     h_ = options.initial_step > 0 ? options.initial_step : first_step();
   }
 
@@ -77,20 +86,31 @@ class DormandPrince {
         continue;
       }
       // Accepted: the next step's size, the dense output, the events.
-      const double factor = err > 0 ? 0.9 * std::pow(err, -0.2) : 10.0;
-      const double next = h * std::clamp(factor, 0.2, rejected_last ? 1.0 : 10.0);
+      const double factor = err > 0 ? 0.9 * std::pow(err, -0.2) : kMaxGrowth;
+      const double next = h * std::clamp(factor, 0.2, rejected_last ? 1.0 : kMaxGrowth);
       t0_ = t_;
-      last_h_ = h;
+      last_h_ = dense_h_ = h;
       prepare_dense(h);
       double g1[MaxRoots];
       roots_(y1_, g1);
       double theta = 1;
       if (locate(g1, theta, result)) {
-        // Cut at the root: the state there from the dense output (the end itself at 1).
+        // Cut at the root: the state there by a step of the method from the step's start
+        // to the root (the dense output, of order 4, put a default cap's E_cap 1.8e-7 off
+        // the reference at 100 m/s through the crush at its zone ends, whatever rel_tol),
+        // and that shorter step's dense output for the samples up to it.
         if (theta < 1) {
-          dense(theta, y_);
-          t_ = t0_ + theta * h;
-          evaluate(y_, f_);
+          const double h_root = theta * h;
+          double err_root = 0;
+          if (attempt(h_root, err_root) && err_root <= 1) {
+            prepare_dense(h_root);
+            dense_h_ = h_root;
+            accept_end(h_root);
+          } else {  // the shorter step failed or missed the tolerance: the dense state
+            dense(theta, y_);
+            t_ = t0_ + h_root;
+            evaluate(y_, f_);
+          }
         } else {
           accept_end(h);
         }
@@ -112,10 +132,16 @@ class DormandPrince {
 
   const double* state() const { return y_; }
   /// The dense output of the last step at t in [t0, t0 + h].
-  void interpolate(double t, double* out) const { dense((t - t0_) / last_h_, out); }
+  void interpolate(double t, double* out) const { dense((t - t0_) / dense_h_, out); }
   double last_step() const { return last_h_; }
 
  private:
+  // The largest growth of the step: 4 (Hairer's DOPRI5: 10). On the cap's runs the error
+  // estimate a step after an event or a crush start is far below its value one size later
+  // (1e-8 at 1.1e-5 s, 60 at 1.1e-4 s at 45 m/s), and each overshoot cost 2-4 rejections:
+  // callgrind, the default cap at 35/45/57 m/s, 80 deg: 26/24/24 -> 21/20/25 attempts a
+  // full solve, 19/16/17 -> 13/14/15 a settled one.
+  static constexpr double kMaxGrowth = 4;
   static constexpr double a21 = 1.0 / 5;
   static constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
   static constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
@@ -150,12 +176,13 @@ class DormandPrince {
       s[i] = y_[i] + h * (a61 * f_[i] + a62 * k2_[i] + a63 * k3_[i] + a64 * k4_[i] + a65 * k5_[i]);
     if (evaluate(s, k6_)) return false;
     for (int i = 0; i < n; ++i)
-      y1_[i] = y_[i] + h * (a71 * f_[i] + a73 * k3_[i] + a74 * k4_[i] + a75 * k5_[i] + a76 * k6_[i]);
+      y1_[i] =
+          y_[i] + h * (a71 * f_[i] + a73 * k3_[i] + a74 * k4_[i] + a75 * k5_[i] + a76 * k6_[i]);
     if (evaluate(y1_, k7_)) return false;
     double sum = 0;
     for (int i = 0; i < n; ++i) {
-      const double e = h * (e1 * f_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] +
-                            e7 * k7_[i]);
+      const double e =
+          h * (e1 * f_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] + e7 * k7_[i]);
       const double scale = abs_tol_[i] + rel_tol_ * std::max(std::abs(y_[i]), std::abs(y1_[i]));
       const double r = e / scale;
       sum += r * r;
@@ -178,8 +205,8 @@ class DormandPrince {
       c1_[i] = diff;
       c2_[i] = b;
       c3_[i] = diff - h * k7_[i] - b;
-      c4_[i] = h * (d1 * f_[i] + d3 * k3_[i] + d4 * k4_[i] + d5 * k5_[i] + d6 * k6_[i] +
-                    d7 * k7_[i]);
+      c4_[i] =
+          h * (d1 * f_[i] + d3 * k3_[i] + d4 * k4_[i] + d5 * k5_[i] + d6 * k6_[i] + d7 * k7_[i]);
     }
   }
 
@@ -193,7 +220,7 @@ class DormandPrince {
 
   // The earliest root in the step just taken (g at its start in g_, at its end in g1): true
   // and theta (its fraction of the step), result.root_direction filled, when there is one.
-  bool locate(const double* g1, double& theta, OdeStep& result) const {
+  bool locate(const double* g1, double& theta, OdeStep& result) {
     double best = 2;
     const double ttol =
         100 * std::numeric_limits<double>::epsilon() * (std::abs(t0_) + std::abs(last_h_));
@@ -244,7 +271,10 @@ class DormandPrince {
     result.root_direction.assign(static_cast<std::size_t>(root_count_), 0);
     for (int i = 0; i < root_count_; ++i) {
       const int s0 = sign(g_[i]);
-      if (s0 != 0 && sign(gb[i]) != s0) result.root_direction[i] = s0 < 0 ? 1 : -1;
+      if (s0 != 0 && sign(gb[i]) != s0) {
+        result.root_direction[i] = s0 < 0 ? 1 : -1;
+        crossed_[i] = s0;
+      }
     }
     return true;
   }
@@ -264,11 +294,12 @@ class DormandPrince {
   int n_, root_count_;
   Rhs rhs_;
   Roots roots_;
-  double t_ = 0, t0_ = 0, h_ = 0, last_h_ = 0, rel_tol_ = 0;
+  double t_ = 0, t0_ = 0, h_ = 0, last_h_ = 0, dense_h_ = 0, rel_tol_ = 0;
   long max_steps_ = 0, attempts_ = 0;
   double y_[MaxDim] = {}, f_[MaxDim] = {}, g_[MaxRoots] = {}, abs_tol_[MaxDim] = {};
-  double y1_[MaxDim] = {}, k2_[MaxDim] = {}, k3_[MaxDim] = {}, k4_[MaxDim] = {},
-         k5_[MaxDim] = {}, k6_[MaxDim] = {}, k7_[MaxDim] = {};
+  int crossed_[MaxRoots] = {};  // the old sign of each root the last step reported, else 0
+  double y1_[MaxDim] = {}, k2_[MaxDim] = {}, k3_[MaxDim] = {}, k4_[MaxDim] = {}, k5_[MaxDim] = {},
+         k6_[MaxDim] = {}, k7_[MaxDim] = {};
   double c0_[MaxDim] = {}, c1_[MaxDim] = {}, c2_[MaxDim] = {}, c3_[MaxDim] = {}, c4_[MaxDim] = {};
 };
 

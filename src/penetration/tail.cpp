@@ -145,39 +145,38 @@ bool TrajectorySolve::try_closed_form_tail(double t0, double* y, bool embedded_n
       z += saturates ? tail.path_gain(v, T_dt, dt_) : tail.path_gain(v, T_dt, dt_, half_log);
       v = tail.speed_after(v, T_dt);
     };
-    if (cap_) {
-      double ys[kMaxState];
-      while (true) {
-        fill(v, z, ys);
-        record(ts, ys);
-        note_face_peak(ts, ys[kPath], face_samples_.back());
-        ts = dt_ * static_cast<double>(t_samples_.size());
-        if (!(ts <= t1)) break;
-        advance();
-      }
-    } else {
-      // The rigid nose: the grid's last index in (t0, t1] is known, so the histories grow
-      // once and are written in place (a push per sample and history cost ~20
-      // instructions). `end`: one past the last k with dt k <= t1 (dt k increases with k).
-      const std::size_t first = t_samples_.size();
-      std::size_t end = std::max(first + 1, static_cast<std::size_t>(t1 / dt_));
-      while (end > first + 1 && !(dt_ * static_cast<double>(end - 1) <= t1)) --end;
-      while (dt_ * static_cast<double>(end) <= t1) ++end;
+    // The grid's last index in (t0, t1] is known, so the histories grow once and are
+    // written in place (a push per sample and history cost ~20 instructions). `end`: one
+    // past the last k with dt k <= t1 (dt k increases with k). The force is c0 + c1 v +
+    // c2 v^2 (the same sums as the nose force and cap_forces() here), the cap's face force
+    // A_f sigma_n(v) (not crushing), its crush and energy constant.
+    const std::size_t first = t_samples_.size();
+    std::size_t end = std::max(first + 1, static_cast<std::size_t>(t1 / dt_));
+    while (end > first + 1 && !(dt_ * static_cast<double>(end - 1) <= t1)) --end;
+    while (dt_ * static_cast<double>(end) <= t1) ++end;
+    if (sampling_)
       detail::check_sample_bound(end - 1, options_.max_samples, options_.t_max_s,
                                  options_.sample_rate_hz);
-      for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_})
-        h->resize(end);
-      double *tp = t_samples_.data(), *zp = path_samples_.data(), *vp = speed_samples_.data(),
-             *fp = force_samples_.data();
-      for (std::size_t k = first;;) {
-        tp[k] = ts;
-        zp[k] = z;
-        vp[k] = v;
-        fp[k] = v > 0 ? c0 + c1 * v + c2 * v * v : 0.0;
-        if (++k == end) break;
-        ts = dt_ * static_cast<double>(k);
-        advance();
+    for (auto* h : {&t_samples_, &path_samples_, &speed_samples_, &force_samples_}) h->resize(end);
+    if (cap_) {
+      face_samples_.resize(end);
+      crush_samples_.resize(end, y[kCrush]);
+      cap_energy_samples_.resize(end, y[kCapEnergy]);
+    }
+    double *tp = t_samples_.data(), *zp = path_samples_.data(), *vp = speed_samples_.data(),
+           *fp = force_samples_.data(), *face = cap_ ? face_samples_.data() : nullptr;
+    for (std::size_t k = first;;) {
+      tp[k] = ts;
+      zp[k] = z;
+      vp[k] = v;
+      fp[k] = v > 0 ? c0 + c1 * v + c2 * v * v : 0.0;
+      if (cap_) {
+        face[k] = cap_->face_area * law_.normal_stress(v);
+        note_face_peak(ts, z, face[k]);
       }
+      if (++k == end) break;
+      ts = dt_ * static_cast<double>(k);
+      advance();
     }
   }
   const double tau1 = t1 - t0;

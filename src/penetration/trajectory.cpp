@@ -124,6 +124,7 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
     cap_.emplace(*model.imitator().cap, nose_, mass_);
   }
   n_ = !cap_ ? 3 : cap_->inertial() ? 6 : 5;
+  own_stepper_ = own_cap_stepper();
 
   result_.impact_velocity_mps = impact.velocity_mps;
   result_.impact_angle_deg = impact.angle_deg;

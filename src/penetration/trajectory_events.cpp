@@ -165,9 +165,13 @@ bool TrajectorySolve::on_event(const detail::OdeStep& step, const double* y) {
   if (cap_) {
     // Snap the crush onto a zone end it has just reached, so that the next zone's law
     // applies from here on (and the root is not found again a hair later).
+    // (CapStepper: onto it exactly, its state at the root is a step of the method, not
+    // the interpolant whose root it is, and may be short of it or past it by the step's error.)
     for (int i = 0; i < 3; ++i)
-      if (step.root_direction[2 + i] > 0)
-        y_end_[kCrush] = std::max(y_end_[kCrush], cap_->law.zone_end_m(i) * (1 + 1e-14));
+      if (step.root_direction[2 + i] > 0) {
+        const double end = cap_->law.zone_end_m(i) * (1 + 1e-14);
+        y_end_[kCrush] = own_stepper_ ? end : std::max(y_end_[kCrush], end);
+      }
     if (step.root_direction[4] > 0) y_end_[kCrush] = cap_->stroke;
     const int previous_zone = zone_mode_;
     zone_mode_ =
@@ -203,8 +207,15 @@ detail::OdeOptions TrajectorySolve::restart_options(double last_step) {
   detail::OdeOptions restart = ode_;
   restart.initial_step = (cap_ ? 1.0 : 0.5) * last_step;
   if (cap_ && !cap_->inertial()) {  // the crush rate jumps at a zone end: Newton's guess
-    const double rate = cap_forces(y_end_).crush_rate;
-    if (rate > 0) crush_guess_ = rate;
+    double slope = 0;
+    const double rate = own_stepper_ ? cap_forces(y_end_, crush_guess_, &slope).crush_rate
+                                     : cap_forces(y_end_).crush_rate;
+    if (rate > 0) {
+      crush_guess_ = rate;
+      stage_guess_ = rate;  // and the stages' guess, from the new zone's rate and slope
+      stage_speed_ = y_end_[kSpeed];
+      stage_slope_ = slope;
+    }
   }
   return restart;
 }

@@ -39,7 +39,7 @@ double crush_rate(const CapCoupling& cap, const ResistanceLaw& soil, int zone, d
 // step (the root is start-dependent at round-off, and the integrator's extra evaluations for
 // its interpolant, which the force sampling of a full solve asks for, must not change the
 // integration: stop_when_cap_settled takes no samples and reports the same cap values).
-CapForces TrajectorySolve::cap_forces(const double* y) const {
+CapForces TrajectorySolve::cap_forces(const double* y, double guess, double* rate_slope) const {
   CapForces f;
   const double z = y[kPath], v = y[kSpeed], crush = y[kCrush];
   if (z < 0) return f;
@@ -49,10 +49,14 @@ CapForces TrajectorySolve::cap_forces(const double* y) const {
     f.crush_rate = face_sliding_ ? v - u : 0.0;
     f.face = cap_->face_area * law_.normal_stress(u);
   } else {
-    CrushRateCache& cache = crush_cache_;
-    if (!(cache.zone == zone_mode_ && cache.v == v && cache.guess == crush_guess_))
-      cache = {zone_mode_, v, crush_guess_, crush_rate(*cap_, law_, zone_mode_, v, crush_guess_)};
-    f.crush_rate = cache.rate;
+    if (rate_slope) {
+      f.crush_rate = cap_->law.crush_rate(zone_mode_, cap_->face_area, law_, v, guess, rate_slope);
+    } else {
+      CrushRateCache& cache = crush_cache_;
+      if (!(cache.zone == zone_mode_ && cache.v == v && cache.guess == guess))
+        cache = {zone_mode_, v, guess, crush_rate(*cap_, law_, zone_mode_, v, guess)};
+      f.crush_rate = cache.rate;
+    }
     f.face = cap_->face_area * law_.normal_stress(v - f.crush_rate);
   }
   const double body_wet = z - (cap_->stroke - crush);  // embedment behind the face station
@@ -134,7 +138,18 @@ int TrajectorySolve::rhs(const double* y_in, double* dy) const {
     inertial_rhs(y, dy);
     return 0;
   }
-  const CapForces f = cap_forces(y);
+  CapForces f;
+  if (own_stepper_) {
+    double slope = 0;
+    f = cap_forces(y, stage_guess_ + stage_slope_ * (y[kSpeed] - stage_speed_), &slope);
+    if (f.crush_rate > 0) {
+      stage_guess_ = f.crush_rate;
+      stage_speed_ = y[kSpeed];
+      stage_slope_ = slope;
+    }
+  } else {
+    f = cap_forces(y, crush_guess_);
+  }
   const double v = y_in[kSpeed], face_speed = v - f.crush_rate;
   dy[kPath] = face_speed;
   dy[kSpeed] = -(f.face + f.body) / mass_ + drive_;

@@ -63,7 +63,10 @@ class TrajectorySolve {
 
  private:
   // trajectory_rhs.cpp: forces, right-hand side, roots.
-  CapForces cap_forces(const double* y) const;
+  CapForces cap_forces(const double* y) const { return cap_forces(y, crush_guess_); }
+  // The same with Newton's first guess for the massless face's crush rate given; rate_slope:
+  // also d(v_c)/dv (CapCrushLaw::crush_rate), bypassing the cache.
+  CapForces cap_forces(const double* y, double guess, double* rate_slope = nullptr) const;
   double nose_force(double z, double v) const;
   double total_force(const double* y) const;
   // Whether the right-hand side continues the limit v -> 0+ below v = 0 (trajectory_rhs.cpp).
@@ -171,6 +174,13 @@ class TrajectorySolve {
   bool face_sliding_ = false;
   // Newton's first guess for the crush rate: the rate at the last step end.
   double crush_guess_ = 0;
+  // CapStepper's right-hand side starts Newton from the rate of its previous evaluation
+  // instead (a stage apart, not a step: 1-2 iterations fewer). Only rhs() sets it, so that
+  // the evaluations, and so the integration, do not depend on the samples taken between.
+  bool own_stepper_ = false;
+  mutable double stage_guess_ = 0;
+  // ... extrapolated to the new speed by the rate's slope there (2-3 iterations, not 5-6).
+  mutable double stage_speed_ = 0, stage_slope_ = 0;
   // The last crush rate solved, by its arguments (zone, speed, first guess): the same state
   // is evaluated more than once (the integrator's last stage and the step end's forces, the
   // settling check), and the root is a function of these alone, so reusing it is exact.

@@ -146,8 +146,10 @@ class CapCrushLaw {
   /// of A_f sigma_n(v - v_c) = resistance(zone, v_c) in (0, v), 0 when A_f sigma_n(v) does
   /// not exceed the zone's static resistance (or zone 3). Converged to the last bits (a
   /// smooth function of v, whatever the first guess `start`, e.g. the previous rate).
+  /// With rate_slope: also d(v_c)/dv there, A_f sigma_n'/(A_f sigma_n' + P'(v_c)) (0 where
+  /// v_c is 0), from the last Newton iterate: a first guess at a nearby speed.
   double crush_rate(int zone, double face_area_m2, const ResistanceLaw& soil, double speed_mps,
-                    double start = 0) const;
+                    double start = 0, double* rate_slope = nullptr) const;
   /// Crush at the end of zone i (cumulative stroke).
   double zone_end_m(int zone) const { return zone_end_[zone]; }
   double flow_stress_Pa() const { return flow_stress_; }
