@@ -225,7 +225,8 @@ detail::OdeRoots TrajectorySolve::roots_function() const {
   return [this](double, const double* y, double* g) { roots(y, g); };
 }
 
-// The rigid nose: CVODE's Adams method (two events, a long smooth entry). With the cap:
+// The rigid nose: CVODE's Adams method (two events, a long smooth entry). With the cap
+// (TrajectoryIntegrator::cvode, the reference; the default is CapStepper, the same pair):
 // ARKODE's Dormand-Prince 5(4), which restarts at full order after each of the cap's
 // events (up to six: zone ends, crush start/stop, body contact, stud, full embedment),
 // where CVODE's Adams method climbs back from order 1 over ~10 steps each (callgrind, the

@@ -7,7 +7,7 @@
 // B rho, polynomials on each coarse piece of the moment table: one Taylor-series step per
 // piece, the time t = int dz/v (TrajectoryIntegrator::series, trajectory_series.cpp).
 // CVODE's Adams method where that does not apply and as the tests' reference
-// (TrajectoryIntegrator::cvode); ARKODE's Dormand-Prince 5(4) with the cap: its events (zone
+// (TrajectoryIntegrator::cvode); Dormand-Prince 5(4) with the cap: its events (zone
 // ends, crush start and stop, body contact, stud, full embedment) each restart the
 // integrator, and a one-step method restarts at full order where a multistep one restarts at
 // order 1. Root-finding stops a run at the stop velocity (2.5 m/s by default, as in the
@@ -35,7 +35,10 @@ struct ImpactConditions {
   bool valid() const;
 };
 
-/// How the rigid nose's straight path is integrated (the cap always uses ARKODE).
+/// How the straight path is integrated. With a massless cap face, series is the project's own
+/// Dormand-Prince 5(4) with its event location (src/numerics/dormand_prince.hpp) and cvode
+/// ARKODE's Dormand-Prince with SUNDIALS' root finding (the tests' reference); an inertial
+/// face integrates with CVODE's BDF under both.
 enum class TrajectoryIntegrator {
   /// Its entry (until full embedment) by Taylor series of v and 1/v in the path over the
   /// coarse pieces of the nose's load-moment table (src/penetration/trajectory_series.cpp), then
@@ -52,10 +55,13 @@ struct TrajectoryOptions {
   /// The integrator's relative tolerance, checked by the convergence study of
   /// TrajectoryConvergence.DefaultToleranceAgainstTightReference (trainer, dry sand, 80 deg,
   /// 35/45/57 m/s, with and without the cap, rel_tol 1e-6 ... 1e-12): at 1e-9 depth, soil work
-  /// and cap energy are within 1e-8 of the rel_tol 1e-12 answer (rigid: 3e-9; required: 1e-6). 1e-8
-  /// also meets it (<= 1e-7, 8-18 % fewer instructions) but flips the knife-edge model choice of
-  /// Diagnose.ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion, so it stays 1e-9;
-  /// 1e-7 fails it outright (energy balance 8.4e-7 and soil work off by 8e-7 at 35 m/s).
+  /// and cap energy are within 3.9e-9 of the rel_tol 1e-12 answer (rigid: 9.4e-10, its entry by
+  /// series whatever the tolerance; required: 1e-6). The cap's runs at 1e-6 ... 1e-8 are within
+  /// 6.3e-9 there too, in 13-17 steps instead of 17-18; not adopted, measured on these three
+  /// cases only. CVODE, where the series does not apply, was measured before at 1e-8 (flips the
+  /// knife-edge model choice of
+  /// Diagnose.ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) and 1e-7 (energy
+  /// balance 8.4e-7 at 35 m/s).
   double rel_tol = 1e-9;
   long max_steps = 100000;  ///< bound on integrator steps per solve (never hang)
   /// Fixed rate of the force history for the CFC filter: 10 kHz is 33 x CFC 300 (J211 asks
