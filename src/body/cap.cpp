@@ -108,15 +108,17 @@ double CapCrushLaw::resistance(int zone, double crush_rate) const {
   return static_load_[zone] * (1 + factor);
 }
 
-// h(vc) = A sigma_n(v - vc) - P(vc) is decreasing, h(0) > 0, h(v) < 0: safeguarded Newton,
-// a step that leaves the bracket [lo, hi] kept by the signs of h replaced by bisection, run
-// until the step is below 4 ulp or h is below one rounding of its two terms,
-// eps (A sigma_n + P) (the root then is as exact as h can be evaluated), so that the result is a
-// smooth function of v for the integrator (a root stopped at a looser tolerance jitters there).
-// Without the second test the iteration went on, when the rounding noise of h made the Newton steps
-// larger than 4 ulp near the root, by bisections down to the last bit: 5-30 iterations instead of 3
-// (a third of a Monte Carlo sample's instructions were here). The bracket is updated before the
-// safeguard is applied, so a bisection step is a real step (not the point just evaluated).
+// In u = (vc/(4 R_i D))^(1/q), the Cowper-Symonds factor itself (vc = u^q/k, k = 1/(4 R_i D)),
+//     h(u) = A sigma_n(v - u^q/k) - P_s (1 + u)
+// is decreasing, h(0) > 0, h(u_max) < 0 at vc = v, and smooth at u = 0 (h' = -P_s there),
+// where h(vc) has an infinite slope at vc = 0: near the onset of a crush (the face force
+// just above a zone's static load) Newton in vc overshot below 0 and bisected, 5-8
+// evaluations a call. Safeguarded Newton, a step that leaves the bracket [lo, hi] kept by
+// the signs of h replaced by bisection, run until the step is below 4 ulp or h is below one
+// rounding of its two terms, eps (A sigma_n + P) (the root then is as exact as h can be
+// evaluated), so that the result is a smooth function of v for the integrator (a root
+// stopped at a looser tolerance jitters there). The bracket is updated before the safeguard
+// is applied, so a bisection step is a real step (not the point just evaluated).
 double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& soil, double v,
                                double start, double* rate_slope) const {
   if (rate_slope) *rate_slope = 0;
@@ -124,35 +126,44 @@ double CapCrushLaw::crush_rate(int zone, double face_area, const ResistanceLaw& 
   const double p_static = static_load_[zone];
   if (face_area * soil.normal_stress(v) <= p_static) return 0;
   const double rho_b2 = 2 * soil.inertial_B * soil.density_kg_m3;
-  const double inv_q = 1.0 / spec_.cowper_symonds_q;
-  double lo = 0, hi = v;
-  double vc = start > 0 && start < v ? start : 0.5 * v;
+  const double q = spec_.cowper_symonds_q, k = rate_scale_[zone];
+  // u = (vc k)^(1/q) and back, by square roots for q = 4 and 2 (as resistance()).
+  const auto to_u = [q](double x) {
+    return q == 4 ? std::sqrt(std::sqrt(x)) : q == 2 ? std::sqrt(x) : std::pow(x, 1 / q);
+  };
+  const auto to_vc = [q, k](double u) {
+    const double u2 = u * u;
+    return (q == 4 ? u2 * u2 : q == 2 ? u2 : std::pow(u, q)) / k;
+  };
+  double lo = 0, hi = to_u(v * k);
+  double u = start > 0 && start < v ? to_u(start * k) : 0.5 * hi;
+  double vc = to_vc(u);
   for (int it = 0; it < 200; ++it) {
-    const double p = resistance(zone, vc);
+    const double p = p_static * (1 + u);
     const double face = face_area * soil.normal_stress(v - vc);
     const double value = face - p;
-    // h' = -A sigma_n'(v - vc) - P'(vc), P' = (P - P_s)/(q vc) for Cowper-Symonds.
-    const double dp = (p - p_static) * inv_q / vc;
+    // h'(u) = -A sigma_n'(v - vc) dvc/du - P_s, dvc/du = q vc/u.
     const double face_slope = face_area * (rho_b2 * (v - vc) + soil.linear_Pa_s_per_m);
-    const double slope = -face_slope - dp;
     const auto done = [&](double root) {
-      if (rate_slope) *rate_slope = face_slope / (face_slope + dp);
+      // d(vc)/dv = A sigma_n'/(A sigma_n' + P'(vc)), P'(vc) = P_s u/(q vc).
+      if (rate_slope) *rate_slope = face_slope / (face_slope + p_static * u / (q * vc));
       return root;
     };
     if (std::abs(value) <= std::numeric_limits<double>::epsilon() * (face + p)) return done(vc);
-    (value > 0 ? lo : hi) = vc;
-    double next = vc - value / slope;
+    const double slope = -face_slope * q * vc / u - p_static;
+    (value > 0 ? lo : hi) = u;
+    double next = u - value / slope;
     const bool newton = next > lo && next < hi;
     if (!newton) next = 0.5 * (lo + hi);
-    const double step = std::abs(next - vc);
-    if (step <= 4 * std::numeric_limits<double>::epsilon() * vc) return done(next);
-    // A Newton step below 1e-8 of both vc and the face speed v - vc: the next iterate's
-    // error, ~ (h''/2h') step^2 with |h''/h'| ~ 1/vc (the Cowper-Symonds power) or
-    // 1/(v - vc) (the soil's quadratic law, where a large static strength leaves the face
-    // a vanishing speed), is ~1e-16 of both, the root to its last bits without another
-    // evaluation (one of the 3-5 a call took).
-    if (newton && step <= 1e-8 * std::min(vc, v - vc)) return done(next);
-    vc = next;
+    const double step = std::abs(next - u);
+    const double next_vc = to_vc(next);
+    if (step <= 4 * std::numeric_limits<double>::epsilon() * u) return done(next_vc);
+    // A Newton step below 1e-8 u (and below 1e-8 u (v - vc)/vc, for a face speed v - vc
+    // far below vc): the next iterate's error, ~ (h''/2h') step^2 with |h''/h'| ~ 1/u, is
+    // ~1e-16 of vc and of v - vc, the root to its last bits without another evaluation.
+    if (newton && step <= 1e-8 * u * std::min(1.0, (v - vc) / vc)) return done(next_vc);
+    u = next;
+    vc = next_vc;
   }
   return vc;  // 200 bisections would have reached the last bit long before
 }

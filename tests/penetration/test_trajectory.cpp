@@ -580,9 +580,9 @@ TEST(TrajectoryForceHistory, AtRestLastSampleHoldsStaticForce) {
 // trainer (data/imitators/trainer.toml) in the derived dry-sand law at 80 deg, 35/45/57 m/s,
 // the rigid nose and with the cap. Against a rel_tol 1e-12 reference, the default run's
 // depth, soil work and cap energy agree within 1e-6 relative, and its energy balance holds
-// within 1e-6 (measured: <= 3.9e-9, the cap's energy at 45 m/s, rigid <= 9.4e-10; balance
+// within 1e-6 (measured: <= 5.0e-9, the cap's energy at 45 m/s, rigid <= 9.4e-10; balance
 // <= 6.1e-12). The whole study, rel_tol 1e-6 ... 1e-12, is printed (the steps show what a
-// tolerance costs: with the cap every tolerance from 1e-6 on is within 6.3e-9, in 13-21
+// tolerance costs: with the cap every tolerance from 1e-6 on is within 6.4e-9, in 13-21
 // steps; the rigid entry is a series, the same at every tolerance); only the default is
 // asserted.
 TEST(TrajectoryConvergence, DefaultToleranceAgainstTightReference) {

@@ -55,9 +55,9 @@ struct TrajectoryOptions {
   /// The integrator's relative tolerance, checked by the convergence study of
   /// TrajectoryConvergence.DefaultToleranceAgainstTightReference (trainer, dry sand, 80 deg,
   /// 35/45/57 m/s, with and without the cap, rel_tol 1e-6 ... 1e-12): at 1e-9 depth, soil work
-  /// and cap energy are within 3.9e-9 of the rel_tol 1e-12 answer (rigid: 9.4e-10, its entry by
+  /// and cap energy are within 5.0e-9 of the rel_tol 1e-12 answer (rigid: 9.4e-10, its entry by
   /// series whatever the tolerance; required: 1e-6). The cap's runs at 1e-6 ... 1e-8 are within
-  /// 6.3e-9 there too, in 13-17 steps instead of 17-18; not adopted, measured on these three
+  /// 6.4e-9 there too, in 13-17 steps instead of 17-18; not adopted, measured on these three
   /// cases only. CVODE, where the series does not apply, was measured before at 1e-8 (flips the
   /// knife-edge model choice of
   /// Diagnose.ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) and 1e-7 (energy
