@@ -80,6 +80,7 @@ TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
   planar.t_max_s = options.t_max_s;
   planar.gravity_mps2 = options.gravity_mps2;
   planar.record_history = options.record_history;
+  planar.sample_forces = options.sample_forces;  // the depth alone is read unless recorded
   Imitator body = imitator;
   if (model.centre_of_mass_from_tip_m)
     body.centre_of_mass_from_tip_m = model.centre_of_mass_from_tip_m;

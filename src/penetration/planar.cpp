@@ -75,6 +75,8 @@ void PlanarOptions::validate() const {
   detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   detail::require_option(std::isfinite(sample_rate_hz) && sample_rate_hz > 0, type,
                          "sample_rate_hz", sample_rate_hz, "finite and > 0 Hz");
+  detail::require_option(sample_forces || !record_history, type, "sample_forces", sample_forces,
+                         "true when record_history is set (the history is the samples)");
 }
 
 bool PlanarOptions::valid() const {
@@ -394,7 +396,8 @@ struct PlanarRun {
       // The fixed-rate grid in (t, step.t]: the peak force from it (and the step ends) with
       // or without the history, so that both report the same peak.
       double ys[kDim];
-      for (double ts = dt * static_cast<double>(grid_samples); ts <= step.t; ts += dt) {
+      for (double ts = dt * static_cast<double>(grid_samples);
+           options.sample_forces && ts <= step.t; ts += dt) {
         solver.interpolate(ts, ys);
         const PlanarSample sample = equations.sample(ts, ys, x_tip0);
         ++grid_samples;
@@ -407,7 +410,7 @@ struct PlanarRun {
       }
       t = step.t;
       const double* y = solver.state();
-      peak = std::max(peak, equations.force_magnitude(y));
+      if (options.sample_forces) peak = std::max(peak, equations.force_magnitude(y));
       max_depth = std::max(max_depth, equations.tip_depth(equations.motion(y)));
       if (step.root_found) {
         const auto& dir = step.root_direction;
@@ -507,7 +510,7 @@ PlanarResult PlanarModel::solve(const ImpactConditions& impact,
   if (options.record_history) result.history.push_back(equations.sample(0.0, run.y0, run.x_tip0));
   std::copy(run.y0, run.y0 + kDim, run.y_end);
   run.max_depth = z_tip0;
-  run.peak = equations.force_magnitude(run.y0);
+  run.peak = options.sample_forces ? equations.force_magnitude(run.y0) : 0.0;
   if (impact.velocity_mps <= options.stop_velocity_mps) {
     run.reason = PlanarStop::stop_velocity;
   } else if (options.integrator == PlanarIntegrator::bdf ||

@@ -1,4 +1,5 @@
-// The planar model's peak force, computed with or without the history.
+// The planar model's peak force, computed with or without the history, and the depth-only
+// solve without force samples.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,6 +51,41 @@ TEST(PlanarPeakForce, ThePeakIsTheSameWithAndWithoutTheHistory) {
       {"simulate", "--velocity", "45", "--angle", "60", "--model", "planar", "--format", "json"});
   ASSERT_EQ(run.status, 0) << soilpen::test::describe(run);
   EXPECT_EQ(run.out.find("\"peak_force_N\": 0.0"), std::string::npos) << run.out;
+}
+
+// Without force samples (the diagnosis's depth-only solves) the integration is the same to
+// the bit, in both integrators (R > 0: BDF), and only the peak force is left out; a recorded
+// history needs the samples, so that combination names the field.
+TEST(PlanarPeakForce, DepthOnlySolveIsTheSameTrajectoryWithoutThePeak) {
+  soilpen::ResistanceLaw strong = dry_sand();
+  strong.static_Pa = 2e5;
+  for (const soilpen::ResistanceLaw& law : {dry_sand(), strong}) {
+    const soilpen::PlanarModel model(trainer(), law);
+    for (const double angle : {30.0, 60.0}) {
+      soilpen::PlanarOptions o;
+      const soilpen::PlanarResult full = model.solve({45, angle}, o);
+      o.sample_forces = false;
+      const soilpen::PlanarResult bare = model.solve({45, angle}, o);
+      EXPECT_EQ(bare.depth_m, full.depth_m) << angle;
+      EXPECT_EQ(bare.max_depth_m, full.max_depth_m) << angle;
+      EXPECT_EQ(bare.path_m, full.path_m) << angle;
+      EXPECT_EQ(bare.time_s, full.time_s) << angle;
+      EXPECT_EQ(bare.soil_work_J, full.soil_work_J) << angle;
+      EXPECT_EQ(bare.final_pitch_deg, full.final_pitch_deg) << angle;
+      EXPECT_EQ(bare.steps, full.steps) << angle;
+      EXPECT_EQ(bare.peak_force_N, 0.0) << angle;
+      EXPECT_GT(full.peak_force_N, 1000) << angle;
+    }
+  }
+  soilpen::PlanarOptions o;
+  o.sample_forces = false;
+  o.record_history = true;
+  try {
+    o.validate();
+    ADD_FAILURE() << "record_history without sample_forces was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sample_forces"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

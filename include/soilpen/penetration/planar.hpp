@@ -96,6 +96,11 @@ struct PlanarOptions {
   /// (exit code 2) naming t_max_s (--t-max) and the bound. No effect without record_history.
   long max_samples = 2000000;
   bool record_history = false;
+  /// false: no fixed-rate force samples and no force at the step ends, so peak_force_N is
+  /// 0, for callers that read the depth, path, time or energies only (the diagnosis); the
+  /// trajectory is the same to the bit (the samples only read the integrator's output).
+  /// Not together with record_history.
+  bool sample_forces = true;
   PlanarIntegrator integrator = PlanarIntegrator::automatic;
   /// Throws std::invalid_argument naming the first field out of its range (and the range).
   void validate() const;
@@ -155,7 +160,7 @@ struct PlanarResult {
   double energy_balance_rel_error = 0;
   /// |F| at the step ends and on the sample_rate_hz grid (the same with and without the
   /// history)
-  double peak_force_N = 0;
+  double peak_force_N = 0;  ///< 0 without PlanarOptions::sample_forces
   PlanarStop stop_reason = PlanarStop::stop_velocity;
   bool left_soil = false;      ///< came out through the surface
   bool broached = false;       ///< left the soil after having been fully below the surface
