@@ -8,6 +8,8 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <optional>
+#include <stdexcept>
 #include <tuple>
 #include <utility>
 
@@ -55,7 +57,7 @@ std::vector<double> history_values(const TrajectoryResult& r, const ShotHistory&
 /// rebuild.
 TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
                             const ImpactConditions& impact, const TrajectoryOptions& options,
-                            const PenetrationModel* straight) {
+                            const PenetrationModel* straight, const PlanarModel* planar_model) {
   // At 90 deg the planar model is the 1-D model (the planar tests check 1e-6 in depth): the
   // body neither pitches nor drifts, so the straight path is solved instead at a tenth of
   // the cost.
@@ -84,7 +86,8 @@ TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
   Imitator body = imitator;
   if (model.centre_of_mass_from_tip_m)
     body.centre_of_mass_from_tip_m = model.centre_of_mass_from_tip_m;
-  const PlanarResult p = PlanarModel(body, model.law).solve(impact, planar);
+  const PlanarResult p = planar_model ? planar_model->with(body, model.law).solve(impact, planar)
+                                      : PlanarModel(body, model.law).solve(impact, planar);
   TrajectoryResult r;
   r.depth_m = p.depth_m;
   r.path_m = p.path_m;
@@ -96,6 +99,14 @@ TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
     r.history.push_back(t);
   }
   return r;
+}
+
+std::optional<PlanarModel> Engine::planar_model(const ForwardSetup& setup) {
+  try {
+    return PlanarModel(setup.imitator, setup.law);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // no planar model of this imitator: its solves fail when asked
+  }
 }
 
 std::vector<double> Engine::predict(const Candidate* candidate,
@@ -166,12 +177,12 @@ std::vector<double> Engine::predict(const Candidate* candidate,
     // that mass (the same nose and load-moment tables, bit-identical to a new model, without
     // rebuilding them per solve).
     if (std::isnan(o.mass_kg)) {
-      results[k] =
-          solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options, &straight_);
+      results[k] = solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options,
+                              &straight_, planar_ ? &*planar_ : nullptr);
     } else {
       const PenetrationModel own_mass = straight_.with_imitator(imitator, setup_.law);
-      results[k] =
-          solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options, &own_mass);
+      results[k] = solve_shot(imitator, models[i], {o.velocity_mps, o.angle_deg}, options,
+                              &own_mass, planar_ ? &*planar_ : nullptr);
     }
   });
   std::vector<double> out;

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "soilpen/diagnosis/discrepancy.hpp"
+#include "soilpen/penetration/planar.hpp"
 
 namespace soilpen::diagnosis_detail {
 
@@ -18,11 +20,12 @@ std::vector<double> history_values(const TrajectoryResult& r, const ShotHistory&
 /// One shot under a shot model: the straight path (PenetrationModel) or the planar model,
 /// whose history is mapped onto the trajectory's samples (force: the magnitude of the soil
 /// load, unfiltered; deceleration: that over the mass).
-/// `straight` (optional) is a straight-path model of this imitator to re-law rather than
-/// rebuild.
+/// `straight` and `planar_model` (optional) are models of this imitator's shape to re-target
+/// (law, mass, centre of mass) rather than rebuild.
 TrajectoryResult solve_shot(const Imitator& imitator, const ShotModel& model,
                             const ImpactConditions& impact, const TrajectoryOptions& options,
-                            const PenetrationModel* straight = nullptr);
+                            const PenetrationModel* straight = nullptr,
+                            const PlanarModel* planar_model = nullptr);
 
 /// Solves the shots of the data under one candidate at one set of constants: each distinct
 /// (law, offset, model, velocity, angle, mass) is solved once, in parallel.
@@ -32,7 +35,8 @@ class Engine {
       : setup_(setup),
         data_(data),
         depth_sigma_(std::move(depth_sigma)),
-        straight_(setup.imitator, setup.law) {
+        straight_(setup.imitator, setup.law),
+        planar_(planar_model(setup)) {
     has_history_.assign(data.observations.rows.size(), false);
     for (const std::size_t shot : data.history_shot) has_history_[shot] = true;
   }
@@ -64,6 +68,11 @@ class Engine {
   std::vector<double> depth_sigma_;
   std::vector<bool> has_history_;
   PenetrationModel straight_;  ///< the imitator's straight-path model, re-lawed per solve
+  /// Its planar model, re-targeted per solve; empty where the imitator has no planar model
+  /// (a planar solve then fails as PlanarModel's constructor does).
+  std::optional<PlanarModel> planar_;
+
+  static std::optional<PlanarModel> planar_model(const ForwardSetup& setup);
 };
 
 /// k, chi2, AICc, BIC, the depths' RMSE and leave-one-out (hat-matrix) RMSE of a fit.

@@ -95,18 +95,18 @@ const char* to_string(PlanarStop reason) {
   return "unknown";
 }
 
-MassProperties mass_properties(const Imitator& imitator) {
+namespace {
+
+// The volume moments of the body's shape (PlanarModel::VolumeMoments): the cylinder in closed
+// form, the nose by composite Gauss-Legendre (panels split at the table's corners, where r is
+// only C0). Validates the profile and the length.
+PlanarModel::VolumeMoments volume_moments(const Imitator& imitator) {
   const NoseGeometry nose(imitator, 8);  // validates the profile
   const double a = nose.radius_m(), len = nose.nose_length_m();
-  if (!(imitator.mass_kg > 0) || !std::isfinite(imitator.mass_kg))
-    throw std::invalid_argument("mass_properties: mass must be positive");
   if (!(imitator.length_m >= len) || !std::isfinite(imitator.length_m))
     throw std::invalid_argument("mass_properties: overall length " +
                                 std::to_string(imitator.length_m) +
                                 " m is shorter than the nose (" + std::to_string(len) + " m)");
-  // Moments of the volume: V = int pi r^2 ds, S1 = int pi r^2 s ds,
-  // J = int pi r^2 (r^2/4 + s^2) ds (about the tip); the cylinder in closed form, the nose by
-  // composite Gauss-Legendre (panels split at the table's corners, where r is only C0).
   double vol = 0, s1 = 0, j = 0;
   std::vector<double> nodes;
   constexpr int kPanels = 64;
@@ -132,7 +132,15 @@ MassProperties mass_properties(const Imitator& imitator) {
   s1 += area * lc * (len + 0.5 * lc);
   j += area * (lc * 0.25 * a * a + (std::pow(imitator.length_m, 3) - std::pow(len, 3)) / 3);
   if (!(vol > 0)) throw std::invalid_argument("mass_properties: the body has no volume");
+  return {vol, s1, j};
+}
 
+// Mass, centre of mass and pitch inertia from the shape's volume moments and the imitator's
+// mass and given values.
+MassProperties assemble_mass(const Imitator& imitator, const PlanarModel::VolumeMoments& v) {
+  if (!(imitator.mass_kg > 0) || !std::isfinite(imitator.mass_kg))
+    throw std::invalid_argument("mass_properties: mass must be positive");
+  const double vol = v.volume_m3, s1 = v.first_m4, j = v.second_m5;
   MassProperties mp;
   mp.mass_kg = imitator.mass_kg;
   const double density = imitator.mass_kg / vol;
@@ -153,8 +161,17 @@ MassProperties mass_properties(const Imitator& imitator) {
   return mp;
 }
 
+}  // namespace
+
+MassProperties mass_properties(const Imitator& imitator) {
+  return assemble_mass(imitator, volume_moments(imitator));
+}
+
 PlanarModel::PlanarModel(const Imitator& imitator, const ResistanceLaw& law)
-    : imitator_(imitator), law_(law), mass_(mass_properties(imitator)) {
+    : imitator_(imitator),
+      law_(law),
+      moments_(volume_moments(imitator)),
+      mass_(assemble_mass(imitator, moments_)) {
   if (!law_.valid()) throw std::invalid_argument("PlanarModel: invalid resistance law");
   const NoseGeometry nose(imitator_, 8);
   const double a = nose.radius_m();
@@ -212,6 +229,21 @@ PlanarModel::PlanarModel(const Imitator& imitator, const ResistanceLaw& law)
     }
   }
   if (imitator_.length_m > nose_length_) straight(nose_length_, imitator_.length_m, a, a, true);
+}
+
+PlanarModel PlanarModel::with(const Imitator& imitator, const ResistanceLaw& law) const {
+  const NoseProfile &mine = imitator_.nose, &theirs = imitator.nose;
+  if (imitator.diameter_m != imitator_.diameter_m || imitator.length_m != imitator_.length_m ||
+      theirs.shape != mine.shape || theirs.crh != mine.crh ||
+      theirs.cone_length_m != mine.cone_length_m || theirs.table != mine.table)
+    throw std::invalid_argument(
+        "PlanarModel::with: another nose, diameter or length needs a new model");
+  if (!law.valid()) throw std::invalid_argument("PlanarModel: invalid resistance law");
+  PlanarModel out = *this;
+  out.mass_ = assemble_mass(imitator, moments_);
+  out.imitator_ = imitator;
+  out.law_ = law;
+  return out;
 }
 
 double PlanarModel::lowest_point_below_tip(double pitch_rad) const {

@@ -286,6 +286,41 @@ TEST(PlanarMass, UniformSolidClosedForms) {
   EXPECT_THROW(soilpen::mass_properties(flat), std::invalid_argument);
 }
 
+// A model re-targeted to another mass, centre of mass, friction and law is the model built
+// for them, to the bit: the same mass properties and the same solve; another shape is refused.
+TEST(PlanarMass, RetargetedModelEqualsANewOne) {
+  const Imitator base = body(NoseShape::ogive);
+  const PlanarModel model(base, full_law());
+  Imitator other = base;
+  other.mass_kg = 4.1;
+  other.centre_of_mass_from_tip_m = 0.12;
+  other.friction_soil = 0.25;
+  ResistanceLaw law = full_law();
+  law.static_Pa = 2e5;
+  law.inertial_B = 0.9;
+  const PlanarModel built(other, law), retargeted = model.with(other, law);
+  EXPECT_EQ(retargeted.mass().mass_kg, built.mass().mass_kg);
+  EXPECT_EQ(retargeted.mass().centre_of_mass_from_tip_m, built.mass().centre_of_mass_from_tip_m);
+  EXPECT_EQ(retargeted.mass().pitch_inertia_kg_m2, built.mass().pitch_inertia_kg_m2);
+  PlanarOptions o;
+  o.rel_tol = 1e-6;
+  const PlanarResult a = built.solve(impact(45, 40), o), b = retargeted.solve(impact(45, 40), o);
+  EXPECT_EQ(a.depth_m, b.depth_m);
+  EXPECT_EQ(a.final_pitch_deg, b.final_pitch_deg);
+  EXPECT_EQ(a.soil_work_J, b.soil_work_J);
+  EXPECT_EQ(a.steps, b.steps);
+  // Back to the base: the model's own mass properties again (uniform solid).
+  EXPECT_EQ(retargeted.with(base, full_law()).mass().pitch_inertia_kg_m2,
+            model.mass().pitch_inertia_kg_m2);
+  Imitator longer = base;
+  longer.length_m = 0.4;
+  EXPECT_THROW(model.with(longer, law), std::invalid_argument);
+  EXPECT_THROW(model.with(body(NoseShape::cone), law), std::invalid_argument);
+  Imitator outside = base;
+  outside.centre_of_mass_from_tip_m = 0.5;  // behind the tail
+  EXPECT_THROW(model.with(outside, law), std::invalid_argument);
+}
+
 TEST(PlanarInvalid, BadOptionsAndInputsRejected) {
   const PlanarModel planar(body(NoseShape::ogive), full_law());
   auto bad = [](auto edit) {

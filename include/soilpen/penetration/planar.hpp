@@ -184,6 +184,13 @@ class PlanarModel {
   /// against the invariants of invariants.hpp (NumericalError naming the one violated).
   PlanarResult solve(const ImpactConditions& impact, const PlanarOptions& options = {}) const;
 
+  /// The same body with another mass, centre of mass, pitch inertia or friction, and another
+  /// law: bit-identical to PlanarModel(imitator, law), without rebuilding the surface segments
+  /// and the volume moments (the diagnosis fits the centre of mass, so it re-targets one model
+  /// per solve). Throws std::invalid_argument if the imitator's nose, diameter or length
+  /// differ from this model's, or as the constructor.
+  PlanarModel with(const Imitator& imitator, const ResistanceLaw& law) const;
+
   /// The soil load at a state (the ODE's force), with the options' discretisation.
   PlanarLoad load(const PlanarState& state, const PlanarOptions& options = {}) const;
   /// Depth of the deepest point of the body relative to the tip's depth, at pitch theta.
@@ -192,6 +199,12 @@ class PlanarModel {
   const Imitator& imitator() const { return imitator_; }
   const ResistanceLaw& law() const { return law_; }
   const MassProperties& mass() const { return mass_; }
+
+  /// The body's volume moments about the tip: V = int pi r^2 ds, S1 = int pi r^2 s ds,
+  /// J = int pi r^2 (r^2/4 + s^2) ds (public for mass_properties).
+  struct VolumeMoments {
+    double volume_m3 = 0, first_m4 = 0, second_m5 = 0;
+  };
 
   /// A meridian piece of the surface (public for the implementation's helpers).
   struct Segment {
@@ -207,6 +220,7 @@ class PlanarModel {
  private:
   Imitator imitator_;
   ResistanceLaw law_;
+  VolumeMoments moments_;
   MassProperties mass_;
   std::vector<Segment> segments_;
   double nose_length_ = 0;
