@@ -55,6 +55,13 @@ double in_file_units(double si, double scale) {
   return plain;
 }
 
+/// in_file_units of each value (depths in mm: 0.05, not 0.05000000000000001).
+json in_file_units(const std::vector<double>& si, double scale) {
+  json out = json::array();
+  for (double x : si) out.push_back(in_file_units(x, scale));
+  return out;
+}
+
 /// A TOML float: shortest round-trip digits, with ".0" when they read as an integer.
 std::string toml_float(double x) {
   std::string text = fmt::format("{}", x);
@@ -233,6 +240,9 @@ void print_check_only(std::ostream& out, const FitCapArgs& args, const std::stri
                 {"angle_deg", options.angle_deg},
                 {"weakened_extra_cut_mm", options.weakened_extra_cut_m * 1e3},
                 {"weakened_margin_35_J", checks.weakened_margin_35_J},
+                {"weakened_extra_cuts_mm", in_file_units(checks.weakened_extra_cuts_m, 1e-3)},
+                {"weakened_margins_35_J", checks.weakened_margins_35_J},
+                {"weakened_least_gain_J", checks.weakened_least_gain_J},
                 {"study_checks", std::move(list)},
                 {"runs", std::move(rows)},
                 {"all_met", checks.all_met()},
@@ -260,8 +270,12 @@ void print_check_only(std::ostream& out, const FitCapArgs& args, const std::stri
         100 * r["ceiling_at_s1_upper_fraction"].get<double>(),
         r["ceiling_face_speed_mps"].get<double>());
   }
-  out << fmt::format("  weakened cap (cuts {:.3g} mm deeper): margin at 35 m/s {:.4g} J\n",
-                     options.weakened_extra_cut_m * 1e3, checks.weakened_margin_35_J);
+  out << fmt::format("  weakened caps (S6), margin at 35 m/s {:.4g} J as given:\n",
+                     checks.margin_J[0]);
+  for (std::size_t i = 0; i < checks.weakened_extra_cuts_m.size(); ++i)
+    out << fmt::format("    cuts {:.3g} mm deeper: margin {:.4g} J, gain {:+.4g} J\n",
+                       checks.weakened_extra_cuts_m[i] * 1e3, checks.weakened_margins_35_J[i],
+                       checks.weakened_margins_35_J[i] - checks.margin_J[0]);
   print_handling(out, handling, args.options.handling);
 }
 
@@ -401,9 +415,13 @@ void run_fit_cap(const FitCapArgs& args, std::ostream& out) {
                    {"linear_Pa_s_per_m", law.linear_Pa_s_per_m},
                    {"density_kg_m3", law.density_kg_m3},
                    {"source", soil_law.from_override ? "override" : "derived"}}},
-      {"study_conditions", json{{"angle_deg", args.options.checks.angle_deg},
-                                {"weakened_extra_cut_mm",
-                                 in_file_units(args.options.checks.weakened_extra_cut_m, 1e-3)}}},
+      {"study_conditions",
+       json{
+           {"angle_deg", args.options.checks.angle_deg},
+           {"weakened_extra_cut_mm", in_file_units(args.options.checks.weakened_extra_cut_m, 1e-3)},
+           {"weakened_depths", args.options.checks.weakened_depths},
+           {"weakened_extra_cuts_mm",
+            in_file_units(args.options.checks.weakened_extra_cuts_m(), 1e-3)}}},
       {"optimizer",
        json{{"global", "GN_CRS2_LM"},
             {"local", "LN_BOBYQA"},
@@ -483,6 +501,12 @@ void add_fit(CLI::App& app, const Invocation& invocation) {
              "on the derived soil, 0.001 meets S2-S6 and leans towards S1")
       ->capture_default_str()
       ->type_name("W");
+  add_option(*sub, "--s6-depths", a.options.checks.weakened_depths,
+             "S6 holds at each of N deeper cuts, 0.2 mm k/N for k = 1..N (1: the 0.2 mm cut "
+             "alone, as the records written before the set were fitted)")
+      ->check(count_in(1, 20))
+      ->capture_default_str()
+      ->type_name("N");
   add_option(*sub, "--handling-speed", a.options.handling.no_crush_speed_mps,
              "Handling constraint of the fit: no crush at an impact at this speed into the "
              "soil (5 m/s: a 1.3 m drop; 0: off)")

@@ -77,6 +77,9 @@ void run_fit_cap_pareto(const FitCapArgs& args, const std::string& soil_file,
   for (const auto& [ids, count] : patterns)
     combos.push_back(
         json{{"met_ids", ids}, {"points", count.first}, {"least_total", count.second}});
+  json s6_cuts_mm = json::array();
+  for (double cut : options.calibration.checks.weakened_extra_cuts_m())
+    s6_cuts_mm.push_back(cut * 1e3);
   const json result{
       {"kind", "cap_pareto_front"},
       {"command", args.command_line},
@@ -87,7 +90,8 @@ void run_fit_cap_pareto(const FitCapArgs& args, const std::string& soil_file,
                       {"refinements", options.refinements},
                       {"local_evaluations", options.local_evaluations},
                       {"evaluations", front.evaluations},
-                      {"feasible", front.feasible}}},
+                      {"feasible", front.feasible},
+                      {"s6_extra_cuts_mm", s6_cuts_mm}}},
       {"handling",
        json{{"no_crush_speed_mps", options.calibration.handling.no_crush_speed_mps},
             {"initiation_limit_mps", options.calibration.handling.initiation_limit_mps}}},

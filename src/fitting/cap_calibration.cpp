@@ -125,9 +125,28 @@ double massless_face_energy_ceiling_J(double face_area_m2, const ResistanceLaw& 
   return face_area_m2 * body_travel_m * sigma * (1 - u / V);
 }
 
+std::vector<double> StudyCheckOptions::weakened_extra_cuts_m() const {
+  std::vector<double> cuts;
+  for (int k = 1; k <= weakened_depths; ++k)
+    cuts.push_back(k == weakened_depths ? weakened_extra_cut_m
+                                        : weakened_extra_cut_m * k / weakened_depths);
+  return cuts;
+}
+
+void StudyCheckOptions::validate() const {
+  constexpr std::string_view type = "StudyCheckOptions";
+  detail::require_option(std::isfinite(angle_deg) && angle_deg > 0 && angle_deg <= 90, type,
+                         "angle_deg", angle_deg, "an angle in (0, 90] deg");
+  detail::require_option(std::isfinite(weakened_extra_cut_m) && weakened_extra_cut_m > 0, type,
+                         "weakened_extra_cut_m", weakened_extra_cut_m, "a depth > 0 m");
+  detail::require_option(weakened_depths >= 1 && weakened_depths <= 20, type, "weakened_depths",
+                         weakened_depths, "1 to 20 depths");
+}
+
 StudyChecks evaluate_study_checks(const Imitator& imitator, const ResistanceLaw& law,
                                   const StudyCheckOptions& options) {
   if (!imitator.cap) throw std::invalid_argument("study checks need an imitator with a cap");
+  options.validate();
   return study_checks_on(PenetrationModel(imitator, law), imitator, law, options);
 }
 
@@ -177,16 +196,27 @@ StudyChecks study_checks_on(const PenetrationModel& model, const Imitator& imita
     s5 = 4;
   }
 
-  Imitator weakened = imitator;
-  CapSpec& weak = *weakened.cap;
-  weak.cut_depth_m += options.weakened_extra_cut_m;
-  double s6 = 1;
-  if (weak.valid()) {
-    const TrajectoryResult r = PenetrationModel(weakened, law).solve({35, options.angle_deg});
-    out.weakened_margin_35_J = r.cap->margin_J;
-    const double gain = out.weakened_margin_35_J - out.margin_J[0];
-    s6 = gain > 0 ? 0.0 : (threshold > 0 ? -gain / threshold : 0.0) + 0.01;
+  // S6 over the set of deeper cuts: each depth's shortfall normalised like before (the
+  // margin lost over the threshold, plus 0.01 so a zero gain is a miss; 1 for a cap the cut
+  // makes invalid), the worst of them the violation.
+  double s6 = 0;
+  const std::vector<double> cuts = options.weakened_extra_cuts_m();
+  out.weakened_least_gain_J = std::numeric_limits<double>::infinity();
+  for (const double extra : cuts) {
+    Imitator weakened = imitator;
+    weakened.cap->cut_depth_m += extra;
+    double margin = 0, violation = 1;
+    if (weakened.cap->valid()) {
+      margin = PenetrationModel(weakened, law).solve({35, options.angle_deg}).cap->margin_J;
+      const double gain = margin - out.margin_J[0];
+      violation = gain > 0 ? 0.0 : (threshold > 0 ? -gain / threshold : 0.0) + 0.01;
+    }
+    out.weakened_extra_cuts_m.push_back(extra);
+    out.weakened_margins_35_J.push_back(margin);
+    out.weakened_least_gain_J = std::min(out.weakened_least_gain_J, margin - out.margin_J[0]);
+    s6 = std::max(s6, violation);
   }
+  out.weakened_margin_35_J = out.weakened_margins_35_J.back();
 
   out.checks = {
       {"S1", "crush ends within 2.0-2.5 mm of penetration at 35-57 m/s (value: worst mm)",
@@ -201,8 +231,15 @@ StudyChecks study_checks_on(const PenetrationModel& model, const Imitator& imita
        "margin within +-10 % of threshold at 35 m/s, >= +20 % at 45-57 (value: margin/threshold at "
        "45)",
        threshold > 0 ? out.margin_J[1] / threshold : 0, s5},
-      {"S6", "deeper cuts raise the margin at 35 m/s (value: margin gain J)",
-       out.weakened_margin_35_J - out.margin_J[0], s6},
+      {"S6",
+       cuts.size() == 1
+           ? fmt::format(
+                 "deeper cuts ({:.3g} mm) raise the margin at 35 m/s (value: margin gain J)",
+                 1e3 * cuts.back())
+           : fmt::format("deeper cuts raise the margin at 35 m/s, each of {} depths to {:.3g} mm "
+                         "(value: least margin gain J)",
+                         cuts.size(), 1e3 * cuts.back()),
+       out.weakened_least_gain_J, s6},
   };
   return out;
 }
@@ -223,7 +260,7 @@ double interior_shortfall(const StudyChecks& c) {
   if (threshold > 0) {
     for (std::size_t i = 1; i < 4; ++i)
       sum += std::max(0.0, 0.25 - c.margin_J[i] / threshold) / 0.2;
-    sum += std::max(0.0, 0.05 - (c.weakened_margin_35_J - c.margin_J[0]) / threshold) / 0.05;
+    sum += std::max(0.0, 0.05 - c.weakened_least_gain_J / threshold) / 0.05;
   }
   return sum;
 }
@@ -247,6 +284,7 @@ void CapCalibrationOptions::validate() const {
                          "a budget >= 0");
   detail::require_option(std::isfinite(s1_weight) && s1_weight >= 0, type, "s1_weight", s1_weight,
                          "a finite weight >= 0");
+  checks.validate();
   detail::require_option(starts >= 1 && starts <= 1000, type, "starts", starts, "1 to 1000 starts");
   handling.validate();
 }

@@ -5,6 +5,7 @@
 // bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -360,6 +361,26 @@ TEST(FitCapCli, CheckEvaluatesTheGivenCapWithoutWriting) {
       EXPECT_TRUE(c["met"].get<bool>()) << id;
     }
   }
+  // S6 over its set of deeper cuts, beside the deepest cut's keys of before.
+  EXPECT_EQ(j["weakened_extra_cut_mm"].get<double>(), 0.2);
+  ASSERT_EQ(j["weakened_extra_cuts_mm"].size(), 4u);
+  for (int k = 0; k < 4; ++k)  // 0.2 mm k / 4 in doubles: 0.15 reads 0.15000000000000002
+    EXPECT_NEAR(j["weakened_extra_cuts_mm"][k].get<double>(), 0.05 * (k + 1), 1e-12) << k;
+  ASSERT_EQ(j["weakened_margins_35_J"].size(), 4u);
+  EXPECT_EQ(j["weakened_margins_35_J"][3], j["weakened_margin_35_J"]);
+  EXPECT_EQ(j["study_checks"][5]["value"], j["weakened_least_gain_J"]);
+  const double margin_35 = j["runs"][0]["margin_J"].get<double>();
+  double least = 1e300;
+  for (const json& m : j["weakened_margins_35_J"])
+    least = std::min(least, m.get<double>() - margin_35);
+  EXPECT_DOUBLE_EQ(j["weakened_least_gain_J"].get<double>(), least);
+  const CliRun one = run_cli({"fit", "cap", "--check", "--s6-depths", "1", "--format", "json"});
+  ASSERT_EQ(one.status, 0) << describe(one);
+  const json k = parse(one.out, "fit cap --check --s6-depths 1");
+  EXPECT_EQ(k["weakened_extra_cuts_mm"], json::parse("[0.2]"));
+  EXPECT_DOUBLE_EQ(k["study_checks"][5]["value"].get<double>(),
+                   j["weakened_margin_35_J"].get<double>() - margin_35);
+
   ASSERT_EQ(j["runs"].size(), 4u);
   for (const json& r : j["runs"]) {
     EXPECT_LE(r["energy_J"].get<double>(), r["ceiling_at_complete_J"].get<double>());
@@ -402,6 +423,7 @@ TEST(FitCapCli, ParetoWritesTheFrontOnlyWhereAsked) {
        {std::vector<std::string>{"--pareto", "--pareto-samples", "0"},
         std::vector<std::string>{"--pareto", "--pareto-local-evals", "0"},
         std::vector<std::string>{"--handling-speed", "-1"},
+        std::vector<std::string>{"--s6-depths", "0"},
         std::vector<std::string>{"--initiation-limit", "nan"}}) {
     std::vector<std::string> args{"fit", "cap", "--out", (dir / "x.json").string()};
     args.insert(args.end(), bad.begin(), bad.end());

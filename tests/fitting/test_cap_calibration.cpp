@@ -1,13 +1,17 @@
 // Tests of the cap calibration itself (calibrate_cap, cap_calibration.hpp): the threshold it
 // derives from the cap energy at 35 m/s is never negative, also for a cap that just fails to
 // crush there (the S2-S6 fit with seeds 6 and 7 stopped on such a cap); the handling
-// constraint holds for every cap a fit returns; S6 is a term of the fit's objective.
+// constraint holds for every cap a fit returns; S6 is a term of the fit's objective, and its
+// miss is the worst over a set of deeper cuts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "cap_test_setup.hpp"
 #include "soilpen/fitting/cap_calibration.hpp"
@@ -151,7 +155,7 @@ TEST(CapCalibrationHandling, CrushOnsetIsWhereTheFaceForceReachesTheFirstZone) {
 
 // S6 is a fitted result: the objective is the sum of the six checks' violations (S1 by its
 // weight), so the S6 miss of the cap of fits/cap_trainer.json (trainer_cap_s3s5.toml, the
-// previous default: -1.13 J at 35 m/s, violation 0.126) is in it, and
+// previous default: least gain -1.47 J at 35 m/s, 0.1 mm deeper, violation 0.162) is in it, and
 // removing S6's violation lowers the objective by exactly that amount. The handling
 // penalty lifts an unsafe cap above every safe one.
 TEST(CapCalibrationObjective, SixIsATermOfTheObjective) {
@@ -175,6 +179,66 @@ TEST(CapCalibrationObjective, SixIsATermOfTheObjective) {
   HandlingCheck unsafe = safe;
   unsafe.violation = 0.2;
   EXPECT_GE(calibration_objective(without, unsafe, options), kInfeasiblePenalty);
+}
+
+// S6 is the study's claim, not one depth's: the weakened cap runs at each of the set's deeper
+// cuts (0.05, 0.1, 0.15, 0.2 mm by default), the violation is the worst of the per-depth
+// shortfalls (the margin lost over the threshold, plus 0.01) and the value the least gain,
+// each checked here against solves of the weakened caps run apart. The cap of
+// trainer_cap_s2s6_safe.toml (the safe S2-S6 fit under the one-depth S6) tells the set from
+// its deepest cut: +1.06 J at 0.2 mm meets the one-depth check, while 0.05-0.15 mm lose
+// 1.12, 1.87, 1.04 J (its zone 3 stays intact until 0.2 mm), a miss of 0.168 over the set.
+// Either side is far from the threshold of a miss (0.5 J and 0.1 asked).
+TEST(CapStudyS6, TheMissIsTheWorstOverTheSetOfDeeperCuts) {
+  const StudyCheckOptions options;
+  const std::vector<double> cuts = options.weakened_extra_cuts_m();
+  ASSERT_EQ(cuts.size(), 4u);
+  for (std::size_t k = 0; k < cuts.size(); ++k)
+    EXPECT_NEAR(cuts[k], 0.05e-3 * static_cast<double>(k + 1), 1e-18) << k;
+  EXPECT_EQ(cuts.back(), options.weakened_extra_cut_m);
+
+  const Imitator imitator =
+      read_imitator(default_data_dir() / "imitators" / "trainer_cap_s2s6_safe.toml");
+  const ResistanceLaw& law = test::derived_sand_law();
+  const StudyChecks checks = evaluate_study_checks(imitator, law, options);
+  const double threshold = imitator.cap->initiation_threshold_J();
+  const double margin_35 = PenetrationModel(imitator, law).solve({35, 80}).cap->margin_J;
+  ASSERT_EQ(checks.weakened_margins_35_J.size(), cuts.size());
+  EXPECT_EQ(checks.weakened_extra_cuts_m, cuts);
+  double worst = 0, least_gain = 1e300;
+  for (std::size_t k = 0; k < cuts.size(); ++k) {
+    Imitator weakened = imitator;
+    weakened.cap->cut_depth_m += cuts[k];
+    const double margin = PenetrationModel(weakened, law).solve({35, 80}).cap->margin_J;
+    EXPECT_DOUBLE_EQ(checks.weakened_margins_35_J[k], margin) << k;
+    const double gain = margin - margin_35;
+    least_gain = std::min(least_gain, gain);
+    worst = std::max(worst, gain > 0 ? 0.0 : -gain / threshold + 0.01);
+  }
+  const StudyCheck& s6 = checks.checks.at(5);
+  ASSERT_EQ(s6.id, "S6");
+  EXPECT_DOUBLE_EQ(s6.violation, worst);
+  EXPECT_DOUBLE_EQ(s6.value, least_gain);
+  EXPECT_EQ(checks.weakened_margin_35_J, checks.weakened_margins_35_J.back());
+  EXPECT_GT(s6.violation, 0.1);  // the set: 0.1 mm deeper loses 1.87 J
+  std::printf("S6 over the set: least gain %.4g J, violation %.4g\n", s6.value, s6.violation);
+
+  // The deepest cut alone (the records written before the set): met, +1.06 J.
+  StudyCheckOptions one = options;
+  one.weakened_depths = 1;
+  const StudyChecks deepest = evaluate_study_checks(imitator, law, one);
+  EXPECT_TRUE(deepest.checks.at(5).met()) << deepest.checks.at(5).value;
+  EXPECT_GT(deepest.checks.at(5).value, 0.5);
+  EXPECT_EQ(deepest.weakened_margin_35_J, checks.weakened_margin_35_J);
+
+  StudyCheckOptions bad = options;
+  bad.weakened_depths = 0;
+  try {
+    evaluate_study_checks(imitator, law, bad);
+    ADD_FAILURE() << "weakened_depths = 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("weakened_depths"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

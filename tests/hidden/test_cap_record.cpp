@@ -1,12 +1,12 @@
 // The cap calibration records in fits/ are reproduced by the current build: each record's
 // fit (`soilpen fit cap` with the inputs, seed, budgets, starts, S1 weight, margins and
-// handling constraint the record names) is rerun in-process (calibrate_cap, what the command calls)
-// and must give the record's derived law, free constants, threshold and objective within 1e-9
-// relative. The fit is deterministic for a build; any change of the forward model's numerics sends
-// its search elsewhere (fits/README.md), and this test says so: refit the record with its command
-// and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The records of 8
-// starts (the default cap's, fits/cap_trainer_s2s6_safe.json, and the previous default's,
-// fits/cap_trainer.json) take ~30 s of CPU each: label `long` (this executable's).
+// handling constraint and S6 depths the record names) is rerun in-process (calibrate_cap, what the
+// command calls) and must give the record's derived law, free constants, threshold and objective
+// within 1e-9 relative. The fit is deterministic for a build; any change of the forward model's
+// numerics sends its search elsewhere (fits/README.md), and this test says so: refit the record
+// with its command and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The
+// records of 8 starts (the default cap's, fits/cap_trainer_s2s6_safe.json, and the previous
+// default's, fits/cap_trainer.json) take ~30 s of CPU each: label `long` (this executable's).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -60,6 +60,9 @@ void expect_record_reproduced(const std::string& name) {
   // without it (both parts off).
   options.handling.no_crush_speed_mps = opt.value("handling_no_crush_speed_mps", 0.0);
   options.handling.initiation_limit_mps = opt.value("handling_initiation_limit_mps", 0.0);
+  // A record without weakened_depths predates S6's set of deeper cuts: its S6 ran at the
+  // deepest cut alone.
+  options.checks.weakened_depths = record["study_conditions"].value("weakened_depths", 1);
   const CapCalibration cal = calibrate_cap(imitator, law, options);
 
   EXPECT_TRUE(near(cal.objective, opt["objective"])) << name << " objective " << cal.objective;

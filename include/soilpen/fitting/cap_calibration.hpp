@@ -5,7 +5,9 @@
 //   S3 the contact force on the cap peaks at the beginning (first 10 % of the path);
 //   S4 the final crush differs by < 20 % across the velocities, the depth clearly;
 //   S5 at 35 m/s the margin is within +-10 % of the threshold, at >= 45 m/s >= +20 %;
-//   S6 a weakened cap (deeper cuts) raises the margin at 35 m/s.
+//   S6 a weakened cap (deeper cuts) raises the margin at 35 m/s: here for every depth of a set
+//      of deeper cuts (StudyCheckOptions), so that it says deeper cuts make initiation more
+//      reliable, not that one depth happens to.
 // "Penetration" in S1 is the body's travel since first contact (face path + crush), vertical.
 #pragma once
 
@@ -33,14 +35,34 @@ struct StudyChecks {
   std::array<double, 4> velocities{35, 45, 52, 57};
   std::array<double, 4> crush_m{}, complete_depth_m{}, energy_J{}, margin_J{}, depth_m{};
   double energy_fraction_45 = 0;
+  /// S6 at the deepest extra cut (StudyCheckOptions::weakened_extra_cut_m): the margin at
+  /// 35 m/s of the weakened cap (0 when that cap is invalid).
   double weakened_margin_35_J = 0;
+  /// S6 per depth of the set, shallowest first: the extra cut and the weakened cap's margin
+  /// at 35 m/s (0 when invalid); the last is the deepest (weakened_margin_35_J).
+  std::vector<double> weakened_extra_cuts_m, weakened_margins_35_J;
+  /// The least margin gain over the set, min_k (weakened margin_k - margin at 35 m/s): S6's
+  /// value, > 0 when every deeper cut raises the margin.
+  double weakened_least_gain_J = 0;
   double total_violation() const;
   bool all_met() const;
 };
 
 struct StudyCheckOptions {
   double angle_deg = 80;                 ///< the study's plots are for a steep impact
-  double weakened_extra_cut_m = 0.2e-3;  ///< S6: cuts this much deeper
+  double weakened_extra_cut_m = 0.2e-3;  ///< S6: the deepest extra cut of the set
+  /// S6's set of deeper cuts: weakened_extra_cut_m k / weakened_depths, k = 1 .. n (the
+  /// default 0.05, 0.1, 0.15, 0.2 mm); S6's violation is the worst over the set. Why a set:
+  /// "deeper cuts make initiation more reliable" is a claim about the trend, and a zoned cap
+  /// can meet it at one depth only (a zone made crushable there) while losing margin at the
+  /// shallower ones (docs/physics.md); 0.05 mm steps resolve the depth at which a zone first
+  /// becomes crushable to a quarter of the deepest cut. 1: the deepest alone, S6 as the
+  /// records written before the set (fits/README.md) were fitted.
+  int weakened_depths = 4;
+  /// The set's extra cuts, shallowest first (the last is exactly weakened_extra_cut_m).
+  std::vector<double> weakened_extra_cuts_m() const;
+  /// Throws std::invalid_argument naming the wrong field.
+  void validate() const;
 };
 
 /// The most crush work a cap with a massless face (cap.hpp) can absorb while the body
