@@ -84,14 +84,14 @@ TEST(ShippedCaps, NoCrushAsTheImpactSpeedGoesToZero) {
 // Handling safety: the default cap (trainer.toml) is intact after a 5 m/s impact (a drop of
 // v^2/(2 g) = 1.27 m) into the default soil, at 90 and at 45 deg. Why it is not a knife
 // edge: the massless face meets its highest force at the impact speed (sigma_n rises with
-// speed and the body only slows), A_f sigma_n(5 m/s) = 1.60 kN, 0.79 of zone 1's static
-// resistance (1 + mu_bc) P_1 = 2.04 kN; zone 1 starts to crush only from v* = 6.24 m/s (a
-// 2.0 m drop; the previous default, trainer_cap_s3s5.toml: 2.19 kN, 0.62 of 3.53 kN, 7.72
-// m/s). The test asks v* >= 6 m/s (1.2 x the handling speed, 1.8 m), so a cap that
-// passes does so with a margin, and then zero crush and zero cap energy exactly (no zone
-// ever reaches its load), and the face's peak equal to the closed form A_f sigma_n(5) to
-// 1e-9. The S2-S6 cap (trainer_cap_s2s6.toml) fails this: it crushes 1.18 mm and takes
-// 1.35 J at 5 m/s (its first zone yields from 2.45 m/s).
+// speed and the body only slows), A_f sigma_n(5 m/s) = 2.15 kN, 0.52 of zone 1's static
+// resistance (1 + mu_bc) P_1 = 4.12 kN; zone 1 starts to crush only from v* = 9.00 m/s (a
+// 4.1 m drop; the previous defaults, trainer_cap_s2s6_safe.toml: 1.60 kN, 0.79 of 2.04 kN,
+// 6.24 m/s; trainer_cap_s3s5.toml: 2.19 kN, 0.62 of 3.53 kN, 7.72 m/s). The test asks v* >= 6 m/s
+// (1.2 x the handling speed, 1.8 m), so a cap that passes does so with a margin, and then zero
+// crush and zero cap energy exactly (no zone ever reaches its load), and the face's peak equal to
+// the closed form A_f sigma_n(5) to 1e-9. The S2-S6 cap (trainer_cap_s2s6.toml) fails this: it
+// crushes 1.18 mm and takes 1.35 J at 5 m/s (its first zone yields from 2.45 m/s).
 TEST(ShippedCaps, DefaultCapIsIntactAfterAFiveMetrePerSecondImpact) {
   const Imitator imitator = shipped("trainer.toml");
   const ResistanceLaw& law = test::derived_sand_law();
@@ -115,20 +115,23 @@ TEST(ShippedCaps, DefaultCapIsIntactAfterAFiveMetrePerSecondImpact) {
               v_star);
 }
 
-// The caps of fits made under the handling constraint (trainer_cap_s2s6_safe.toml: onset
-// 6.24 m/s) are intact after a 5 m/s impact, at 90 and 45 deg, and meet the constraint as
-// the fit evaluates it (no initiation at 21 and 31.5 m/s either).
+// The caps of fits made under the handling constraint (trainer.toml: onset 9.00 m/s;
+// trainer_cap_s2s6_safe.toml: 6.24 m/s) are intact after a 5 m/s impact, at 90 and 45 deg,
+// and meet the constraint as the fit evaluates it (no initiation at 21 and 31.5 m/s either).
 TEST(ShippedCaps, ShippedCapsFromAConstrainedFitAreIntactAtFiveMetresPerSecond) {
   const ResistanceLaw& law = test::derived_sand_law();
-  const Imitator imitator = shipped("trainer_cap_s2s6_safe.toml");
-  EXPECT_GE(cap_crush_onset_speed_mps(*imitator.cap, law), 6.0);
-  EXPECT_TRUE(evaluate_handling(imitator, law, HandlingOptions{}, 80).met());
-  const PenetrationModel model(imitator, law);
-  for (double angle : {90.0, 45.0}) {
-    const TrajectoryResult r = model.solve({5.0, angle});
-    EXPECT_EQ(r.cap->crush_m, 0) << angle << " deg";
-    EXPECT_EQ(r.cap->energy_J, 0) << angle << " deg";
-    EXPECT_FALSE(r.cap->initiated) << angle << " deg";
+  for (const char* file : {"trainer.toml", "trainer_cap_s2s6_safe.toml"}) {
+    SCOPED_TRACE(file);
+    const Imitator imitator = shipped(file);
+    EXPECT_GE(cap_crush_onset_speed_mps(*imitator.cap, law), 6.0);
+    EXPECT_TRUE(evaluate_handling(imitator, law, HandlingOptions{}, 80).met());
+    const PenetrationModel model(imitator, law);
+    for (double angle : {90.0, 45.0}) {
+      const TrajectoryResult r = model.solve({5.0, angle});
+      EXPECT_EQ(r.cap->crush_m, 0) << angle << " deg";
+      EXPECT_EQ(r.cap->energy_J, 0) << angle << " deg";
+      EXPECT_FALSE(r.cap->initiated) << angle << " deg";
+    }
   }
 }
 

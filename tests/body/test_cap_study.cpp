@@ -1,9 +1,10 @@
 // The study's results S1-S6 (docs/validation.md, the source study) as regression tests with the
-// default soil and imitator, whose [cap] holds the safe S2-S6 calibration of
-// fits/cap_trainer_s2s6_safe.json (`soilpen fit cap --s1-weight 0.001 --interior-margins
-// --starts 8`; `soilpen fit cap --check` prints S1-S6 for any imitator). S2, S3, S4, S5 and S6
-// are met; S1 is NOT met by the default: its test is disabled rather than loosened. Measured
-// with `soilpen fit cap --check` (default soil, 80 deg), and why:
+// default soil and imitator, whose [cap] holds the S2-S6 calibration of
+// fits/cap_trainer_s2s6_monotone.json (`soilpen fit cap --s1-weight 0.001 --interior-margins
+// --starts 8` under the handling constraint, S6 at each of 0.05-0.2 mm deeper; `soilpen fit cap
+// --check` prints S1-S6 for any imitator). S2, S3, S4, S5 and S6 are met; S1 is NOT met by the
+// default: its test is disabled rather than loosened. Measured with `soilpen fit cap --check`
+// (default soil, 80 deg), and why:
 //  - S1 vs S2 cannot both be met. While the cap crushes, the massless face transmits
 //    A_f sigma_n(u) at the face speed u = v - v_c, so per unit body travel the cap absorbs
 //    dE/dL = A_f sigma_n(u)(1 - u/v) <= A_f max_u sigma_n(u)(1 - u/V): a ceiling whatever
@@ -11,23 +12,31 @@
 //    (vertical, 2.54 mm of travel at 80 deg) and the face at its bound 0.98 x calibre
 //    (80.36 mm) the ceiling at 45 m/s is 16.4 J = 0.505 % of the impact energy, reached only
 //    by a single zone crushing with the face at exactly u* = 25.5 m/s that ends exactly at
-//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default, the Pareto point that
-//    misses least, takes 0.61 % at 45 m/s (S2) with the crush ending after 4.2-7.4 mm (S1
-//    value 7.39 mm at 45 m/s), and does not crush at 5 m/s (onset 6.24 m/s).
+//    2.5 mm; S1 at 35, 52, 57 m/s and S4 exclude that. The default takes 0.58 % at 45 m/s
+//    (S2) with the crush ending after 3.4-18.6 mm (S1 value 18.55 mm at 35 m/s), and does not
+//    crush at 5 m/s (onset 9.00 m/s). The previous default, data/imitators/
+//    trainer_cap_s2s6_safe.toml (fits/cap_trainer_s2s6_safe.json, the same recipe with S6 at
+//    0.2 mm deeper alone), takes 0.61 % with the crush ending after 4.2-7.4 mm and misses S6
+//    over the set (0.05-0.15 mm deeper lose 1.12, 1.87, 1.04 J).
 //    The alternative caps show the trade: data/imitators/trainer_cap_s1.toml (designed by
 //    hand) meets S1 (2.07-2.43 mm), S3, S4, S5 at 0.20 %; data/imitators/trainer_cap_s3s5.toml
-//    (the cap of fits/cap_trainer.json, fitted to all six alike, the previous default) meets
-//    S3, S4, S5 at 0.41 % with the crush ending after 1.92-3.03 mm and misses S6 (-1.13 J);
+//    (the cap of fits/cap_trainer.json, fitted to all six alike, a default before) meets
+//    S3, S4, S5 at 0.41 % with the crush ending after 1.92-3.03 mm and misses S6 (-1.47 J);
 //    data/imitators/trainer_cap_s2s6.toml (S1 weighted 0.001, no handling constraint) meets
 //    S2-S6 but crushes from 2.45 m/s. The soft derived law is the cause: a flat face on it sees
 //    only sigma_n(45 m/s) = 6.4 MPa.
-//  - S6 (deeper cuts raise the margin at 35 m/s). The cuts thin every zone's ligament (t - d),
-//    so under the energy criterion a weakened cap absorbs less in every zone it crushed anyway
-//    (most in the thin fast zones S1 needs); it gains only if a zone intact at 35 m/s becomes
-//    crushable. The default's zone 3 (ligament 1.43 mm, 0.35 mm long) is intact at 35 m/s
-//    and crushes from 45 m/s; deeper cuts make it crushable at 35 m/s, so S6 is met, which
-//    needs a crush beyond S1's 2.5 mm. The previous default and trainer_cap_s1 miss S6
-//    (-1.13 J, -2.67 J).
+//  - S6 (deeper cuts raise the margin at 35 m/s, at each of 0.05, 0.1, 0.15, 0.2 mm deeper).
+//    The cuts thin every zone's ligament (t - d), so under the energy criterion a weakened cap
+//    absorbs less in every zone it crushes through anyway (most in the thin fast zones S1
+//    needs); it gains where the crush is limited by the soil's force rather than by the stroke
+//    (docs/physics.md). At 35 m/s the default crushes zones 1-2 (1.70 mm) and 0.03 of zone 3's
+//    0.39 mm (2.0 mm thick), which stops when the body has slowed to its onset, after 18.6 mm:
+//    a weaker zone 3 crushes further (0.10, 0.24 mm at 0.05, 0.1 mm deeper; all of it from
+//    0.15 mm), +0.48, +2.43, +4.40, +3.38 J at 0.05-0.2 mm deeper; past 0.15 mm the gain
+//    falls, as for a zone crushed through. The previous default gains only once
+//    its intact zone 3 becomes crushable (0.2 mm: +1.06 J; 0.05-0.15 mm: -1.12, -1.87,
+//    -1.04 J); the cap of fits/cap_trainer.json and trainer_cap_s1 lose at every depth (least
+//    gains -1.47 J, -2.67 J).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,7 +79,7 @@ TEST(CapStudy, DISABLED_S1_CrushEndsWithinFirstTwoAndAHalfMillimetres) {
   }
 }
 
-// S2: the cap takes 0.5-2 % of the impact energy at 45 m/s (the default: 0.61 %).
+// S2: the cap takes 0.5-2 % of the impact energy at 45 m/s (the default: 0.58 %).
 TEST(CapStudy, S2_CapTakesAboutOnePercentAt45) {
   EXPECT_GE(default_checks().energy_fraction_45, 0.005);
   EXPECT_LE(default_checks().energy_fraction_45, 0.02);
@@ -98,11 +107,17 @@ TEST(CapStudy, S5_OnTheLimitAt35PositiveAbove) {
   for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold) << c.velocities[i];
 }
 
-// S6: a weakened cap (deeper cuts, the check's 0.2 mm) raises the margin at 35 m/s (the
-// default: +1.06 J, from 0 on the limit).
+// S6: a weakened cap (deeper cuts, each of the check's 0.05, 0.1, 0.15, 0.2 mm) raises the
+// margin at 35 m/s (the default: +0.48, +2.43, +4.40, +3.38 J, from 0 on the limit; the
+// fit's interior margin aims the least gain at 5 % of the 9.53 J threshold). Asked: >= 0.3 J
+// at every depth.
 TEST(CapStudy, S6_DeeperCutsRaiseTheMarginAt35) {
   EXPECT_TRUE(check("S6").met()) << check("S6").value;
-  EXPECT_GT(default_checks().weakened_margin_35_J, default_checks().margin_J[0] + 0.5);
+  const auto& c = default_checks();
+  ASSERT_EQ(c.weakened_margins_35_J.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_GT(c.weakened_margins_35_J[k], c.margin_J[0] + 0.3) << c.weakened_extra_cuts_m[k];
+  EXPECT_GT(c.weakened_least_gain_J, 0.3);
 }
 
 // The lowest impact speed (80 deg) in [lo, hi] at which `imitator` initiates, by bisection to
@@ -118,14 +133,13 @@ double initiation_speed(const Imitator& imitator, const ResistanceLaw& law, doub
 }
 
 // S6 under the default criterion (cap_energy): the default cap with deeper cuts initiates at
-// a lower speed, with a larger margin at 35 m/s. Its zone 3, intact at 35 m/s, becomes
-// crushable there, and the energy of its crush outweighs what the thinner zones 1-2 lose.
-// That takes cuts 0.2 mm deeper (the check's weakening; cut depth 0.1 -> 0.3 mm): margin at
-// 35 m/s 0 -> +1.06 J, initiation speed 35.00 -> 34.30 m/s. It is not monotone in the cut depth:
-// 0.05, 0.1, 0.15 mm deeper give -1.12, -1.87, -1.04 J (zone 3 still intact, zones 1-2 absorb
-// less), so the default misses S6 in the form "cuts 0.1 mm deeper" (the disabled test below), not
-// in the check's form. The test asks >= +0.5 J and >= 0.3 m/s lower (figures printed; 0.1 mm
-// deeper: 36.41 m/s).
+// a lower speed, with a larger margin at 35 m/s. Its zone 3 crushes at 35 m/s until the body
+// has slowed to the zone's onset (a soil-limited crush, ending after 18.6 mm), and a weaker
+// zone crushes further. Cuts 0.1 mm deeper (the form; cut depth 0.1 -> 0.2 mm):
+// margin at 35 m/s 0 -> +2.43 J, initiation 35.00 -> 34.21 m/s; 0.2 mm deeper: +3.38 J,
+// 32.79 m/s. (The previous default, trainer_cap_s2s6_safe.toml, met the 0.2 mm form only:
+// 0.1 mm deeper gave -1.87 J and 36.41 m/s.) The test asks >= +0.5 J and >= 0.3 m/s lower
+// (figures printed).
 void expect_deeper_cuts_initiate_lower(double deeper_m) {
   const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
   const ResistanceLaw law = derive_soil_law(soil).law;
@@ -148,7 +162,7 @@ TEST(CapStudy, S6_CutsTwoTenthsDeeperInitiateAtALowerSpeed) {
   expect_deeper_cuts_initiate_lower(0.2e-3);
 }
 
-TEST(CapStudy, DISABLED_S6_CutsOneTenthDeeperInitiateAtALowerSpeed) {
+TEST(CapStudy, S6_CutsOneTenthDeeperInitiateAtALowerSpeed) {
   expect_deeper_cuts_initiate_lower(0.1e-3);
 }
 
@@ -159,8 +173,10 @@ TEST(CapStudy, DISABLED_S6_CutsOneTenthDeeperInitiateAtALowerSpeed) {
 // the limit there, S5). Why it holds: the contact speed is the crush rate, the root v_c of
 // A_f sigma_n(v - v_c) = P(v_c); lower collapse loads give a faster crush at the same body
 // speed, so the weakened stud strikes harder at every speed. Measured (default -> weakened):
-// contact energy at 35 m/s x1.28 (gap 0.2 mm), x1.79 (0.45), x1.82 (0.8); initiation speed
-// with the gap 0.8 mm 35.00 -> 31.60 m/s. The test asks >= x1.15 and >= 1 m/s lower.
+// contact energy at 35 m/s x1.20 at each gap (0.2, 0.45, 0.8 mm: the stud meets the capsule
+// in the first zone's crush, 1.5 mm long); initiation speed 35.00 -> 32.75 m/s. (The previous
+// default: x1.28, x1.79, x1.82; 31.60 m/s with the gap 0.8 mm.) The test asks >= x1.15 and
+// >= 1 m/s lower.
 TEST(CapStudy, S6_UnderStudContactDeeperCutsInitiateAtALowerSpeed) {
   const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
   const ResistanceLaw law = derive_soil_law(soil).law;
@@ -281,16 +297,20 @@ TEST(CapStudy, AnS1CapMeetsS1S3S4S5ButNotS2) {
 
 // The cap calibrated to S2-S6 (`soilpen fit cap --s1-weight 0.001 --interior-margins`,
 // fits/cap_trainer_s2s6.json, pasted into data/imitators/trainer_cap_s2s6.toml) meets S2,
-// S3, S4, S5 and S6 with the default soil, not S1 (and the file holds the record's cap).
-void expect_s2_to_s6_not_s1(const std::string& file, const std::string& record) {
+// S3, S4, S5 and S6 with the default soil, not S1 (and the file holds the record's cap), with
+// S6 as the record was fitted: `depths` deeper cuts to 0.2 mm (1: the 0.2 mm cut alone, the
+// records written before S6's set).
+void expect_s2_to_s6_not_s1(const std::string& file, const std::string& record, int depths) {
   SCOPED_TRACE(file);
   const Soil soil = read_soil(default_data_dir() / "soils" / "dry_loose_sand.toml");
   const Imitator imitator = read_imitator(default_data_dir() / "imitators" / file);
-  const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law);
+  StudyCheckOptions options;
+  options.weakened_depths = depths;
+  const StudyChecks c = evaluate_study_checks(imitator, derive_soil_law(soil).law, options);
   for (const StudyCheck& k : c.checks) EXPECT_EQ(k.met(), k.id != "S1") << k.id << " " << k.value;
   EXPECT_GE(c.energy_fraction_45, 0.005);  // S2
   EXPECT_LE(c.energy_fraction_45, 0.02);
-  EXPECT_GT(c.weakened_margin_35_J, c.margin_J[0]);  // S6
+  EXPECT_GT(c.weakened_least_gain_J, 0);  // S6 at every depth fitted
   const double threshold = c.energy_J[0] - c.margin_J[0];
   EXPECT_LE(std::abs(c.margin_J[0]), 0.1 * threshold);  // S5
   for (int i = 1; i < 4; ++i) EXPECT_GE(c.margin_J[i], 0.2 * threshold);
@@ -307,7 +327,7 @@ void expect_s2_to_s6_not_s1(const std::string& file, const std::string& record) 
 }
 
 TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
-  expect_s2_to_s6_not_s1("trainer_cap_s2s6.toml", "cap_trainer_s2s6.json");
+  expect_s2_to_s6_not_s1("trainer_cap_s2s6.toml", "cap_trainer_s2s6.json", 1);
 }
 
 // The same recipe under the handling constraint (`soilpen fit cap --s1-weight 0.001
@@ -317,7 +337,17 @@ TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
 // Measured: S2 0.61 %, S4 spread 0.162, S5 +66 % at 45 m/s, S6 +1.06 J (5 % of the
 // threshold's 0.2 would be 0.59 J), the crush ending after 4.2-7.4 mm.
 TEST(CapStudy, CapCalibratedToS2ToS6UnderTheHandlingConstraintMeetsThemNotS1) {
-  expect_s2_to_s6_not_s1("trainer_cap_s2s6_safe.toml", "cap_trainer_s2s6_safe.json");
+  expect_s2_to_s6_not_s1("trainer_cap_s2s6_safe.toml", "cap_trainer_s2s6_safe.json", 1);
+}
+
+// The default: the same recipe under the handling constraint with S6 at each of 0.05, 0.1,
+// 0.15, 0.2 mm deeper (`soilpen fit cap --imitator data/imitators/trainer_assumed_cap.toml
+// --soil data/soils/dry_loose_sand.toml --s1-weight 0.001 --interior-margins --starts 8 --out
+// fits/cap_trainer_s2s6_monotone.json`, pasted into data/imitators/trainer.toml) meets S2-S6,
+// not S1. Measured: S2 0.58 %, S4 spread 0.171, S5 +97 % at 45 m/s, S6 least gain +0.48 J
+// (0.05 mm deeper), the crush ending after 3.4-18.6 mm; crush onset 9.00 m/s.
+TEST(CapStudy, TheDefaultCapMeetsS2ToS6AtEveryDeeperCutNotS1) {
+  expect_s2_to_s6_not_s1("trainer.toml", "cap_trainer_s2s6_monotone.json", 4);
 }
 
 }  // namespace

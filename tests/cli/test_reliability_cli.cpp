@@ -115,20 +115,21 @@ TEST(ReliabilityCli, EvidenceFiguresOfTheHundredOfHundredRecord) {
 }
 
 TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
-  // At 45 m/s HL-RF converges to a local design point, beta = 5.31, on a smooth stretch of
-  // g while crude MC finds P_f = 0.006 behind kinks (README): the design-point search finds
-  // a failure point nearer (beta 2.17, HL-RF's result kept under form_local, with a
+  // At 45 m/s HL-RF converges to a local design point, beta = 6.53, on a smooth stretch of
+  // g while crude MC finds P_f of a few 1e-3 behind kinks (README): the design-point search
+  // finds a failure point nearer (beta 2.70, HL-RF's result kept under form_local, with a
   // warning), and the check finds a kink nearer than it (on the ray to the searched point,
-  // |u| = 1.14, g = 6.8 J). (Re-derived for the default cap of
-  // fits/cap_trainer_s2s6_safe.json, 2026-12-18; with the previous default, fits/cap_trainer.json,
-  // HL-RF gave 3.62 and the search 2.13.)
+  // |u| = 1.79, g = 8.6 J). (Re-derived for the default cap of
+  // fits/cap_trainer_s2s6_monotone.json, 2026-12-18; with the previous default,
+  // fits/cap_trainer_s2s6_safe.json, HL-RF gave 5.31 and the search 2.17; with
+  // fits/cap_trainer.json 3.62 and 2.13.)
   const std::string spec =
       (fs::path(SOILPEN_SOURCE_DIR) / "data/uncertainty/trainer_45mps.toml").string();
   const test::CliRun run = run_cli(
       {"reliability", "--spec", spec, "--method", "form", "--threads", "2", "--format", "json"});
   ASSERT_EQ(run.status, 0) << describe(run);
   const json j = json::parse(run.out);
-  EXPECT_NEAR(j["form_local"]["beta"].get<double>(), 5.31, 0.01);
+  EXPECT_NEAR(j["form_local"]["beta"].get<double>(), 6.53, 0.01);
   EXPECT_TRUE(j["design_point_search"]["moved"].get<bool>());
   const double beta = j["beta"].get<double>();
   EXPECT_LT(beta, 3.0);  // well inside HL-RF's local beta
@@ -154,7 +155,7 @@ TEST(ReliabilityCli, FormWarnsAboutTheKinkAt45mps) {
                                       "--local-form", "--threads", "2", "--format", "json"});
   ASSERT_EQ(local.status, 0) << describe(local);
   const json l = json::parse(local.out);
-  EXPECT_NEAR(l["beta"].get<double>(), 5.31, 0.01);
+  EXPECT_NEAR(l["beta"].get<double>(), 6.53, 0.01);
   EXPECT_FALSE(l.contains("design_point_search"));
   EXPECT_FALSE(l.contains("form_local"));
 }

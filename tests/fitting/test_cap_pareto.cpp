@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdio>
 
 #include "cap_test_setup.hpp"
 #include "soilpen/fitting/cap_pareto.hpp"
@@ -74,7 +75,8 @@ TEST(CapPareto, SmallFrontIsNonDominatedSafeAndReproducible) {
 // 20261213; its free constants and threshold printed to 17 digits). Measured: S2 0.78 %, S3
 // 0.028, S4 spread 0.153, S5 +54 % at 45 m/s, S6 +1.13 J; S1 missed (the crush ends after
 // 3.7-11.9 mm); crush onset 8.31 m/s; margins -6.92 J at 21 m/s and -0.28 J at 31.5 m/s
-// (threshold 16.36 J). None of these is near its bound.
+// (threshold 16.36 J). None of these is near its bound. The front was searched with S6 at
+// the 0.2 mm cut alone, the check of before S6's set, and is checked so.
 TEST(CapPareto, TheFrontsSafeS2ToS6CapUnderTheEnergyCriterion) {
   Imitator imitator = read_imitator(default_data_dir() / "imitators" / "trainer_assumed_cap.toml");
   CapSpec& cap = *imitator.cap;
@@ -89,10 +91,19 @@ TEST(CapPareto, TheFrontsSafeS2ToS6CapUnderTheEnergyCriterion) {
   }
   cap.energy_threshold_J = 16.358130479570296;
   const ResistanceLaw& law = test::derived_sand_law();
-  const StudyChecks checks = evaluate_study_checks(imitator, law);
+  StudyCheckOptions one_depth;  // S6 as the front was searched: the 0.2 mm cut alone
+  one_depth.weakened_depths = 1;
+  const StudyChecks checks = evaluate_study_checks(imitator, law, one_depth);
   EXPECT_FALSE(checks.checks[0].met());
   for (std::size_t k = 1; k < 6; ++k) EXPECT_TRUE(checks.checks[k].met()) << checks.checks[k].id;
   EXPECT_GT(checks.weakened_margin_35_J - checks.margin_J[0], 0.5);  // S6, J
+  // Over S6's set of deeper cuts it misses S6: -1.07, -1.10, +0.80, +1.13 J at 0.05-0.2 mm.
+  const StudyChecks set = evaluate_study_checks(imitator, law);
+  EXPECT_FALSE(set.checks[5].met());
+  EXPECT_LT(set.weakened_least_gain_J, -0.5);
+  std::printf("S6 over the set: gains");
+  for (double m : set.weakened_margins_35_J) std::printf(" %+.4g", m - set.margin_J[0]);
+  std::printf(" J\n");
   const HandlingCheck h = evaluate_handling(imitator, law, HandlingOptions{}, 80);
   EXPECT_TRUE(h.met());
   EXPECT_GT(h.crush_onset_mps, 7.0);

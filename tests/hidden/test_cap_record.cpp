@@ -5,8 +5,9 @@
 // within 1e-9 relative. The fit is deterministic for a build; any change of the forward model's
 // numerics sends its search elsewhere (fits/README.md), and this test says so: refit the record
 // with its command and repaste its [cap] (and regenerate tests/golden/cap_fit_reduced.json). The
-// records of 8 starts (the default cap's, fits/cap_trainer_s2s6_safe.json, and the previous
-// default's, fits/cap_trainer.json) take ~30 s of CPU each: label `long` (this executable's).
+// records of 8 starts (the default cap's, fits/cap_trainer_s2s6_monotone.json, and the previous
+// defaults', fits/cap_trainer_s2s6_safe.json and fits/cap_trainer.json) take ~30-45 s of CPU
+// each: label `long` (this executable's).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,9 +88,14 @@ TEST(CapRecord, S2ToS6CalibrationIsReproducedByItsCommand) {
   expect_record_reproduced("cap_trainer_s2s6.json");
 }
 
-// The default cap (data/imitators/trainer.toml, trainer_cap_s2s6_safe.toml).
+// The previous default cap (data/imitators/trainer_cap_s2s6_safe.toml).
 TEST(CapRecord, S2ToS6CalibrationUnderTheHandlingConstraintIsReproducedByItsCommand) {
   expect_record_reproduced("cap_trainer_s2s6_safe.json");
+}
+
+// The default cap (data/imitators/trainer.toml): S6 at each deeper cut of its set.
+TEST(CapRecord, S2ToS6CalibrationAtEveryDeeperCutIsReproducedByItsCommand) {
+  expect_record_reproduced("cap_trainer_s2s6_monotone.json");
 }
 
 }  // namespace

@@ -1171,10 +1171,14 @@ void expect_cap_of_record(const fs::path& imitator, const std::string& record_na
   EXPECT_EQ(im.cap->cut_depth_m * 1e3, cap.at("cut_depth_mm").get<double>());
 }
 
-// The default trainer.toml holds the safe S2-S6 cap of fits/cap_trainer_s2s6_safe.json; the
-// previous default, the cap of fits/cap_trainer.json, is kept in trainer_cap_s3s5.toml.
+// The default trainer.toml holds the S2-S6 cap of fits/cap_trainer_s2s6_monotone.json (S6 at
+// every deeper cut of its set); the previous default, the cap of
+// fits/cap_trainer_s2s6_safe.json, is kept in trainer_cap_s2s6_safe.toml, and the one before,
+// the cap of fits/cap_trainer.json, in trainer_cap_s3s5.toml.
 TEST(IoRealData, TrainerCapIsTheRecordedCalibration) {
-  expect_cap_of_record(kImitatorToml, "cap_trainer_s2s6_safe.json");
+  expect_cap_of_record(kImitatorToml, "cap_trainer_s2s6_monotone.json");
+  expect_cap_of_record(kData / "imitators" / "trainer_cap_s2s6_safe.toml",
+                       "cap_trainer_s2s6_safe.json");
   expect_cap_of_record(kData / "imitators" / "trainer_cap_s3s5.toml", "cap_trainer.json");
 }
 

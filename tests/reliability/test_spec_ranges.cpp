@@ -45,7 +45,7 @@ TEST(UncertaintySpecRanges, OutOfRangeParametersNameFileLineAndKey) {
       {"sd = 1.05", "sd = 1e308", "input.impact_velocity_mps.sd", "finite variance"},
       {"sd = 1.05", "sd = 1e200", "input.impact_velocity_mps.sd", "finite variance"},
       {"mean = 35.0", "mean = 1e200", "input.impact_velocity_mps.mean", "1e150"},
-      {"sd = 0.59", "sd = 1e-300", "input.energy_threshold_J.sd", "precision of mean"},
+      {"sd = 0.48", "sd = 1e-300", "input.energy_threshold_J.sd", "precision of mean"},
       {"shape = 24.0", "shape = 1e-3", "input.cap_yield_stress_MPa.shape", "[0.1, 1e4]"},
       {"shape = 24.0", "shape = 0.05", "input.cap_yield_stress_MPa.shape", "[0.1, 1e4]"},
       {"shape = 24.0", "shape = 1e6", "input.cap_yield_stress_MPa.shape", "[0.1, 1e4]"},
