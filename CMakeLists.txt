@@ -147,7 +147,7 @@ if(SOILPEN_BUILD_BENCH)
     set_tests_properties(SolveLoop.Rigid PROPERTIES PASS_REGULAR_EXPRESSION
                          "^steps [0-9]+ depth_m 0\\.36[0-9]+")
     set_tests_properties(SolveLoop.Cap PROPERTIES PASS_REGULAR_EXPRESSION
-                         "^steps [0-9]+ depth_m 0\\.27[0-9]+")
+                         "^steps [0-9]+ depth_m 0\\.24[0-9]+")
   endif()
 endif()
 

@@ -146,7 +146,7 @@ TEST(CapCalibrationHandling, CrushOnsetIsWhereTheFaceForceReachesTheFirstZone) {
   const PenetrationModel model(imitator, law);
   EXPECT_EQ(model.solve({0.99 * v, 90}).cap->crush_m, 0);
   EXPECT_GT(model.solve({1.01 * v, 90}).cap->crush_m, 0);
-  // The default cap meets the constraint (onset 6.24 m/s; no initiation at 21 and 31.5 m/s).
+  // The default cap meets the constraint (onset 9.00 m/s; no initiation at 21 and 31.5 m/s).
   const HandlingCheck h = evaluate_handling(imitator, law, HandlingOptions{}, 80);
   EXPECT_TRUE(h.met()) << h.violation;
   EXPECT_FALSE(h.initiated_below[0]);
