@@ -334,7 +334,7 @@ TEST(CapStudy, CapCalibratedToS2ToS6MeetsThemNotS1) {
 // --interior-margins --starts 8`, fits/cap_trainer_s2s6_safe.json, pasted into
 // data/imitators/trainer_cap_s2s6_safe.toml) meets S2-S6 too, not S1, and does not crush at
 // 5 m/s (the test ShippedCaps.ShippedCapsFromAConstrainedFitAreIntactAtFiveMetresPerSecond).
-// Measured: S2 0.61 %, S4 spread 0.162, S5 +66 % at 45 m/s, S6 +1.06 J (5 % of the
+// Measured: S2 0.61 %, S4 spread 0.162, S5 +66 % at 45 m/s, S6 at 0.2 mm +1.06 J (5 % of the
 // threshold's 0.2 would be 0.59 J), the crush ending after 4.2-7.4 mm.
 TEST(CapStudy, CapCalibratedToS2ToS6UnderTheHandlingConstraintMeetsThemNotS1) {
   expect_s2_to_s6_not_s1("trainer_cap_s2s6_safe.toml", "cap_trainer_s2s6_safe.json", 1);
