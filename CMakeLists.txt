@@ -83,7 +83,17 @@ if(SOILPEN_BUILD_TESTS)
   # tests/support/: the shared fixtures; src/: the private numerics some tests exercise.
   target_include_directories(soilpen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/support
                                                    ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_compile_options(soilpen_tests PRIVATE ${SOILPEN_WARNINGS})
+  # The test programs' own code is set-up and assertions: it is compiled at -O1 with its
+  # common headers precompiled, which halves its share of the build (measured per file:
+  # 10.9 s at -O3, 6.9 s at -O1, 5.4 s with the precompiled headers), while soilpen_core and
+  # soilpen_truth, which do the work, keep the build type's optimisation. Without -ffast-math
+  # and FMA contraction the level changes no floating-point result.
+  set(SOILPEN_TEST_OPTIMISATION $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
+  set(SOILPEN_TEST_HEADERS <gtest/gtest.h> <nlohmann/json.hpp> <fmt/format.h> <algorithm>
+                           <cmath> <filesystem> <functional> <map> <memory> <optional>
+                           <string> <vector>)
+  target_compile_options(soilpen_tests PRIVATE ${SOILPEN_WARNINGS} ${SOILPEN_TEST_OPTIMISATION})
+  target_precompile_headers(soilpen_tests PRIVATE ${SOILPEN_TEST_HEADERS})
   target_compile_definitions(soilpen_tests PRIVATE
     SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
   target_link_libraries(soilpen_tests PRIVATE soilpen_core soilpen_truth GTest::gtest GTest::gtest_main)
@@ -114,7 +124,9 @@ if(SOILPEN_BUILD_TESTS)
     add_executable(soilpen_hidden_tests ${SOILPEN_HIDDEN_SOURCES})
     target_include_directories(soilpen_hidden_tests PRIVATE
                                ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
-    target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS})
+    target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS}
+                                                        ${SOILPEN_TEST_OPTIMISATION})
+    target_precompile_headers(soilpen_hidden_tests PRIVATE ${SOILPEN_TEST_HEADERS})
     target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core soilpen_truth GTest::gtest
                                                        GTest::gtest_main)
     gtest_discover_tests(soilpen_hidden_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}

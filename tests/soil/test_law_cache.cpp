@@ -227,7 +227,9 @@ TEST(LawCache, OnlyBoundedRegularFilesAreRead) {
       {"link to a FIFO",
        [&] {
          const fs::path f = dir / "a_fifo";
-         if (!fs::exists(f)) ASSERT_EQ(::mkfifo(f.c_str(), 0600), 0);
+         if (!fs::exists(f)) {
+           ASSERT_EQ(::mkfifo(f.c_str(), 0600), 0);
+         }
          fs::create_symlink(f, entry);
        }},
       {"link to a good entry", [&] { fs::create_symlink(elsewhere, entry); }},
