@@ -69,16 +69,14 @@ std::vector<NoseGeometry::CoarseParts> NoseGeometry::fit_coarse(
   const std::size_t pieces = nodes.size() - 1;
   // The six parts (normal k, friction k) of node j, its densities and the table's Hermite
   // value at s on the piece [j, j + 1], as in moments_at.
-  // (The array is chosen first, then indexed: GCC's loop analysis under LTO misread the
-  // form p < 3 ? a[p] : b[p - 3] as reading a[3].)
   auto value = [&](std::size_t j, int p) {
-    return (p < 3 ? nodes[j].g_normal : nodes[j].g_friction)[p % 3];
+    return p < 3 ? nodes[j].g_normal[p] : nodes[j].g_friction[p - 3];
   };
   auto left = [&](std::size_t j, int p) {
-    return (p < 3 ? nodes[j].left_normal : nodes[j].left_friction)[p % 3];
+    return p < 3 ? nodes[j].left_normal[p] : nodes[j].left_friction[p - 3];
   };
   auto right = [&](std::size_t j, int p) {
-    return (p < 3 ? nodes[j].right_normal : nodes[j].right_friction)[p % 3];
+    return p < 3 ? nodes[j].right_normal[p] : nodes[j].right_friction[p - 3];
   };
   // The exact parts at s on the piece [j, j + 1]: the knot's value and the integral beyond.
   auto exact = [&](std::size_t j, double s, double g[6]) {
