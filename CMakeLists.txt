@@ -87,13 +87,21 @@ if(SOILPEN_BUILD_TESTS)
   # common headers precompiled, which halves its share of the build (measured per file:
   # 10.9 s at -O3, 6.9 s at -O1, 5.4 s with the precompiled headers), while soilpen_core and
   # soilpen_truth, which do the work, keep the build type's optimisation. Without -ffast-math
-  # and FMA contraction the level changes no floating-point result.
-  set(SOILPEN_TEST_OPTIMISATION $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
-  set(SOILPEN_TEST_HEADERS <gtest/gtest.h> <nlohmann/json.hpp> <fmt/format.h> <algorithm>
-                           <cmath> <filesystem> <functional> <map> <memory> <optional>
-                           <string> <vector>)
+  # and FMA contraction the level changes no floating-point result. Release builds only: the
+  # sanitizer build (RelWithDebInfo) with them failed NoseCoarse.* and the tests built on the
+  # coarse pieces, which pass there without them (cause not yet found).
+  set(SOILPEN_TEST_OPTIMISATION)
+  set(SOILPEN_TEST_HEADERS)
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    set(SOILPEN_TEST_OPTIMISATION -O1)
+    set(SOILPEN_TEST_HEADERS <gtest/gtest.h> <nlohmann/json.hpp> <fmt/format.h> <algorithm>
+                             <cmath> <filesystem> <functional> <map> <memory> <optional>
+                             <string> <vector>)
+  endif()
   target_compile_options(soilpen_tests PRIVATE ${SOILPEN_WARNINGS} ${SOILPEN_TEST_OPTIMISATION})
-  target_precompile_headers(soilpen_tests PRIVATE ${SOILPEN_TEST_HEADERS})
+  if(SOILPEN_TEST_HEADERS)
+    target_precompile_headers(soilpen_tests PRIVATE ${SOILPEN_TEST_HEADERS})
+  endif()
   target_compile_definitions(soilpen_tests PRIVATE
     SOILPEN_CLI_PATH="$<TARGET_FILE:soilpen>")
   target_link_libraries(soilpen_tests PRIVATE soilpen_core soilpen_truth GTest::gtest GTest::gtest_main)
@@ -126,7 +134,9 @@ if(SOILPEN_BUILD_TESTS)
                                ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
     target_compile_options(soilpen_hidden_tests PRIVATE ${SOILPEN_WARNINGS}
                                                         ${SOILPEN_TEST_OPTIMISATION})
-    target_precompile_headers(soilpen_hidden_tests PRIVATE ${SOILPEN_TEST_HEADERS})
+    if(SOILPEN_TEST_HEADERS)
+      target_precompile_headers(soilpen_hidden_tests PRIVATE ${SOILPEN_TEST_HEADERS})
+    endif()
     target_link_libraries(soilpen_hidden_tests PRIVATE soilpen_core soilpen_truth GTest::gtest
                                                        GTest::gtest_main)
     gtest_discover_tests(soilpen_hidden_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
