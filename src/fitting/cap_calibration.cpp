@@ -207,7 +207,8 @@ StudyChecks study_checks_on(const PenetrationModel& model, const Imitator& imita
     weakened.cap->cut_depth_m += extra;
     double margin = 0, violation = 1;
     if (weakened.cap->valid()) {
-      margin = PenetrationModel(weakened, law).solve({35, options.angle_deg}).cap->margin_J;
+      // The same nose: re-target the model (bit-identical to a new one, without its tables).
+      margin = model.with_imitator(weakened, law).solve({35, options.angle_deg}).cap->margin_J;
       const double gain = margin - out.margin_J[0];
       violation = gain > 0 ? 0.0 : (threshold > 0 ? -gain / threshold : 0.0) + 0.01;
     }
