@@ -96,6 +96,11 @@ struct PlanarOptions {
   /// (exit code 2) naming t_max_s (--t-max) and the bound. No effect without record_history.
   long max_samples = 2000000;
   bool record_history = false;
+  /// false: no fixed-rate force samples and no force at the step ends, so peak_force_N is
+  /// 0, for callers that read the depth, path, time or energies only (the diagnosis); the
+  /// trajectory is the same to the bit (the samples only read the integrator's output).
+  /// Not together with record_history.
+  bool sample_forces = true;
   PlanarIntegrator integrator = PlanarIntegrator::automatic;
   /// Throws std::invalid_argument naming the first field out of its range (and the range).
   void validate() const;
@@ -155,7 +160,7 @@ struct PlanarResult {
   double energy_balance_rel_error = 0;
   /// |F| at the step ends and on the sample_rate_hz grid (the same with and without the
   /// history)
-  double peak_force_N = 0;
+  double peak_force_N = 0;  ///< 0 without PlanarOptions::sample_forces
   PlanarStop stop_reason = PlanarStop::stop_velocity;
   bool left_soil = false;      ///< came out through the surface
   bool broached = false;       ///< left the soil after having been fully below the surface
@@ -179,6 +184,13 @@ class PlanarModel {
   /// against the invariants of invariants.hpp (NumericalError naming the one violated).
   PlanarResult solve(const ImpactConditions& impact, const PlanarOptions& options = {}) const;
 
+  /// The same body with another mass, centre of mass, pitch inertia or friction, and another
+  /// law: bit-identical to PlanarModel(imitator, law), without rebuilding the surface segments
+  /// and the volume moments (the diagnosis fits the centre of mass, so it re-targets one model
+  /// per solve). Throws std::invalid_argument if the imitator's nose, diameter or length
+  /// differ from this model's, or as the constructor.
+  PlanarModel with(const Imitator& imitator, const ResistanceLaw& law) const;
+
   /// The soil load at a state (the ODE's force), with the options' discretisation.
   PlanarLoad load(const PlanarState& state, const PlanarOptions& options = {}) const;
   /// Depth of the deepest point of the body relative to the tip's depth, at pitch theta.
@@ -187,6 +199,12 @@ class PlanarModel {
   const Imitator& imitator() const { return imitator_; }
   const ResistanceLaw& law() const { return law_; }
   const MassProperties& mass() const { return mass_; }
+
+  /// The body's volume moments about the tip: V = int pi r^2 ds, S1 = int pi r^2 s ds,
+  /// J = int pi r^2 (r^2/4 + s^2) ds (public for mass_properties).
+  struct VolumeMoments {
+    double volume_m3 = 0, first_m4 = 0, second_m5 = 0;
+  };
 
   /// A meridian piece of the surface (public for the implementation's helpers).
   struct Segment {
@@ -202,6 +220,7 @@ class PlanarModel {
  private:
   Imitator imitator_;
   ResistanceLaw law_;
+  VolumeMoments moments_;
   MassProperties mass_;
   std::vector<Segment> segments_;
   double nose_length_ = 0;
