@@ -32,6 +32,8 @@ void TrajectoryOptions::validate() const {
   detail::require_option(std::isfinite(gravity_mps2) && gravity_mps2 >= 0, type, "gravity_mps2",
                          gravity_mps2, "finite and >= 0 m/s^2");
   detail::require_option(rel_tol > 0 && rel_tol <= 1e-4, type, "rel_tol", rel_tol, "in (0, 1e-4]");
+  detail::require_option(std::isfinite(abs_tol_scale) && abs_tol_scale > 0, type, "abs_tol_scale",
+                         abs_tol_scale, "finite and > 0");
   detail::require_option(max_steps > 0, type, "max_steps", max_steps, "> 0");
   detail::require_option(max_samples >= 2, type, "max_samples", max_samples, ">= 2");
   filter.validate();
@@ -149,9 +151,10 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
   // needs a floor; a tighter one only costs steps); the crush to 1e-12 m.
   const double energy_floor = 1e-9 * std::max(1.0, result_.impact_energy_J);
   ode_.abs_tol = {1e-9, 1e-9, energy_floor, 1e-12, energy_floor};
+  for (double& tol : ode_.abs_tol) tol *= options.abs_tol_scale;
   y0_[kSpeed] = impact.velocity_mps;
   if (cap_ && cap_->inertial()) {
-    ode_.abs_tol.push_back(1e-9);  // the face's speed, as the body's
+    ode_.abs_tol.push_back(1e-9 * options.abs_tol_scale);  // the face's speed, as the body's
     y0_[kFaceSpeed] = impact.velocity_mps;
     // The face meets the soil at the body's speed: it slides from the start when the wall's
     // share of the soil force exceeds the first zone's load at the stick rate (roots()).

@@ -204,9 +204,9 @@ TEST(FitCapCli, SameSeedSameFreeConstants) {
 // constant, the objective and each start's objective: the fit is deterministic (the same
 // build gives the same bits), while a run whose search path diverged (any change of the
 // forward model's numerics, e.g. the derived law's B by 1e-6) ends elsewhere by 1e-2 or more
-// (fits/README.md). When this fails after an intended model change: run tools/refit_cap
-// (refits both fits/ records, repastes them, regenerates this reference, the golden table and
-// the generated observations), then check the figures quoted in the docs.
+// (fits/README.md). When this fails after an intended change of the model's numerics: run
+// tools/refit_cap --golden (regenerates this reference; the records and the shipped caps
+// stay, and CapRecord.* checks that they still hold).
 TEST(FitCapCli, ReducedBudgetRerunReproducesItsReference) {
   const fs::path source(SOILPEN_SOURCE_DIR);
   const json reference =

@@ -1,6 +1,11 @@
 // The massless cap's own Dormand-Prince integrator (TrajectoryIntegrator::series, the
 // default; src/numerics/dormand_prince.hpp) against the tight reference: ARKODE's
-// Dormand-Prince with SUNDIALS' root finding (TrajectoryIntegrator::cvode) at rel_tol 1e-12.
+// Dormand-Prince with SUNDIALS' root finding (TrajectoryIntegrator::cvode) at rel_tol 1e-12
+// and absolute floors 1e-3 of the default ones (abs_tol_scale): at the default floors a
+// barely crushed cap (the default cap at 25 m/s without R or C: E_cap 3.6 mJ, a crush of
+// 0.85 um) is resolved to its crush floor, 1e-12 m, and the two integrators then converge
+// 1.7e-6 of E_cap apart; with the floors lowered they agree within 0.01 of the bound, and
+// the reference moves by less than that from rel_tol 1e-12 to 1e-13.
 // Grid: every shipped massless cap in data/imitators/, impact speeds 10-100 m/s, angles
 // 45-90 deg, the default sand's derived law with its static strength R and its linear rate
 // term C each on and off, stop velocities 2.5 m/s and 0 (at rest: only with R > 0).
@@ -57,7 +62,7 @@ TEST(CapStepper, MatchesTheTightReferenceOverTheGrid) {
   ASSERT_GT(sand.linear_Pa_s_per_m, 0);
   double worst = 0, worst_balance = 0;
   std::string worst_case;
-  int runs = 0, unconverged = 0;
+  int runs = 0;
   for (const std::string& file : caps) {
     const Imitator imitator = read_imitator(default_data_dir() / "imitators" / file);
     for (const bool with_static : {false, true}) {
@@ -74,6 +79,7 @@ TEST(CapStepper, MatchesTheTightReferenceOverTheGrid) {
               options.stop_velocity_mps = stop;
               TrajectoryOptions tight = options;
               tight.rel_tol = 1e-12;
+              tight.abs_tol_scale = 1e-3;
               tight.integrator = TrajectoryIntegrator::cvode;
               const TrajectoryResult r = model.solve({v, angle}, options);
               const TrajectoryResult ref = model.solve({v, angle}, tight);
@@ -86,20 +92,7 @@ TEST(CapStepper, MatchesTheTightReferenceOverTheGrid) {
               ASSERT_TRUE(r.cap && ref.cap);
               EXPECT_EQ(r.stop_reason, ref.stop_reason);
               EXPECT_EQ(r.cap->stud_reached_capsule, ref.cap->stud_reached_capsule);
-              double e = error(r, ref);
-              if (e > 1) {
-                // The reference itself is off where ARKODE at 1e-11 and 1e-12 disagree by
-                // more than the bound (its root finding at 1e-12: trainer_cap_s1.toml, R 2e5,
-                // 45 m/s, 60 deg: 2.2e-7 in depth, where 1e-10, 1e-11 and this integrator at
-                // 1e-9 ... 1e-12 agree within 1e-8): then against the 1e-11 reference.
-                TrajectoryOptions looser = tight;
-                looser.rel_tol = 1e-11;
-                const TrajectoryResult ref11 = model.solve({v, angle}, looser);
-                if (error(ref11, ref) > 1) {
-                  e = error(r, ref11);
-                  ++unconverged;
-                }
-              }
+              const double e = error(r, ref);
               EXPECT_LE(e, 1.0) << "depth " << r.depth_m << " vs " << ref.depth_m << ", work "
                                 << r.soil_work_J << " vs " << ref.soil_work_J << ", E_cap "
                                 << r.cap->energy_J << " vs " << ref.cap->energy_J;
@@ -116,9 +109,8 @@ TEST(CapStepper, MatchesTheTightReferenceOverTheGrid) {
     }
   }
   std::printf(
-      "  %d runs: worst error %.3g of the 1e-7 bound (%s), worst balance %.2g; %d against "
-      "the 1e-11 reference\n",
-      runs, worst, worst_case.c_str(), worst_balance, unconverged);
+      "  %d runs: worst error %.3g of the 1e-7 bound (%s), worst balance %.2g\n", runs, worst,
+      worst_case.c_str(), worst_balance);
 }
 
 // The settled stop (the reliability's sample) on the new integrator reports the cap values

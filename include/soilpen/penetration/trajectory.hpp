@@ -63,6 +63,11 @@ struct TrajectoryOptions {
   /// Diagnose.ADatumOffsetThatOverburdenMimicsIsAmbiguousWithASuggestion) and 1e-7 (energy
   /// balance 8.4e-7 at 35 m/s).
   double rel_tol = 1e-9;
+  /// Multiplies the integrator's absolute floors (1 nm, 1 nm/s, 1e-9 of the impact energy
+  /// for the soil work and the cap energy, 1e-12 m for the crush). A component is controlled
+  /// to rel_tol or to its floor, whichever is larger, so a tight reference lowers both: a
+  /// barely crushed cap (E_cap ~ 4 mJ) is otherwise resolved to its floor, ~1e-6 of itself.
+  double abs_tol_scale = 1;
   long max_steps = 100000;  ///< bound on integrator steps per solve (never hang)
   /// Fixed rate of the force history for the CFC filter: 10 kHz is 33 x CFC 300 (J211 asks
   /// for >= 10 x CFC); the filter's coefficients are computed for the rate used.
