@@ -47,8 +47,13 @@ target_link_libraries(soilpen_core
          nlohmann_json::nlohmann_json fmt::fmt)
 
 if(SOILPEN_WITH_PYTHON)
-  # The module links the static library into a shared object.
+  # The module links the static library into a shared object. -fno-semantic-interposition:
+  # position-independent code otherwise lets GCC assume any exported function may be
+  # replaced at load time, so it neither inlines nor specialises calls between the
+  # library's own functions (tools/instructions counted ~7 % more per rigid solve); nothing
+  # here is meant to be interposed.
   set_target_properties(soilpen_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(soilpen_core PRIVATE -fno-semantic-interposition)
 endif()
 
 if(SOILPEN_WITH_MPI)
