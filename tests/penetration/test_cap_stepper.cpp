@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cap_test_setup.hpp"
+#include "grid_worst.hpp"
 #include "soilpen/io/io.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 
@@ -60,8 +61,7 @@ TEST(CapStepper, MatchesTheTightReferenceOverTheGrid) {
   ASSERT_GE(caps.size(), 5u) << "the shipped caps moved";
   const ResistanceLaw sand = test::derived_sand_law();
   ASSERT_GT(sand.linear_Pa_s_per_m, 0);
-  double worst = 0, worst_balance = 0;
-  std::string worst_case;
+  test::GridWorst worst;
   int runs = 0;
   for (const std::string& file : caps) {
     const Imitator imitator = read_imitator(default_data_dir() / "imitators" / file);
@@ -97,20 +97,15 @@ TEST(CapStepper, MatchesTheTightReferenceOverTheGrid) {
                                 << r.soil_work_J << " vs " << ref.soil_work_J << ", E_cap "
                                 << r.cap->energy_J << " vs " << ref.cap->energy_J;
               EXPECT_LT(r.energy_balance_rel_error, 1e-7);
-              if (e > worst) {
-                worst = e;
-                worst_case = where;
-              }
-              worst_balance = std::max(worst_balance, r.energy_balance_rel_error);
+              worst.note(e, r.energy_balance_rel_error, where);
             }
           }
         }
       }
     }
   }
-  std::printf(
-      "  %d runs: worst error %.3g of the 1e-7 bound (%s), worst balance %.2g\n", runs, worst,
-      worst_case.c_str(), worst_balance);
+  std::printf("  %d runs: worst error %.3g of the 1e-7 bound (%s), worst balance %.2g\n", runs,
+              worst.error, worst.where.c_str(), worst.balance);
 }
 
 // The settled stop (the reliability's sample) on the new integrator reports the cap values

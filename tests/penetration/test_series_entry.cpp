@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "grid_worst.hpp"
 #include "soilpen/body/imitator.hpp"
 #include "soilpen/penetration/trajectory.hpp"
 #include "soilpen/soil/resistance_law.hpp"
@@ -58,8 +59,7 @@ double difference(double a, double b, double floor) {
 }
 
 TEST(SeriesEntry, MatchesCvodeOverTheRobustnessGrid) {
-  double worst = 0, worst_balance = 0;
-  std::string worst_case;
+  soilpen::test::GridWorst worst;
   int cases = 0;
   for (const NoseShape shape : {NoseShape::ogive, NoseShape::cone, NoseShape::hemisphere,
                                 NoseShape::flat, NoseShape::tabulated}) {
@@ -95,11 +95,7 @@ TEST(SeriesEntry, MatchesCvodeOverTheRobustnessGrid) {
                                  << r.time_s << " vs " << ref.time_s << ", work " << r.soil_work_J
                                  << " vs " << ref.soil_work_J;
               EXPECT_LE(r.energy_balance_rel_error, 1e-7);
-              if (d > worst) {
-                worst = d;
-                worst_case = what;
-              }
-              worst_balance = std::max(worst_balance, r.energy_balance_rel_error);
+              worst.note(d, r.energy_balance_rel_error, what);
             }
           }
         }
@@ -109,7 +105,7 @@ TEST(SeriesEntry, MatchesCvodeOverTheRobustnessGrid) {
   std::printf(
       "series entry vs CVODE at 1e-12: %d cases, worst relative difference %.2e (%s), "
       "worst energy balance %.2e\n",
-      cases, worst, worst_case.c_str(), worst_balance);
+      cases, worst.error, worst.where.c_str(), worst.balance);
 }
 
 // The force history and its CFC-filtered peak on the trainer (80 deg, 35/45/57 m/s): every
