@@ -151,15 +151,15 @@ TrajectorySolve::TrajectorySolve(const PenetrationModel& model, const ImpactCond
   // needs a floor; a tighter one only costs steps); the crush to 1e-12 m.
   const double energy_floor = 1e-9 * std::max(1.0, result_.impact_energy_J);
   ode_.abs_tol = {1e-9, 1e-9, energy_floor, 1e-12, energy_floor};
-  for (double& tol : ode_.abs_tol) tol *= options.abs_tol_scale;
   y0_[kSpeed] = impact.velocity_mps;
   if (cap_ && cap_->inertial()) {
-    ode_.abs_tol.push_back(1e-9 * options.abs_tol_scale);  // the face's speed, as the body's
+    ode_.abs_tol.push_back(1e-9);  // the face's speed, as the body's
     y0_[kFaceSpeed] = impact.velocity_mps;
     // The face meets the soil at the body's speed: it slides from the start when the wall's
     // share of the soil force exceeds the first zone's load at the stick rate (roots()).
     face_sliding_ = cap_forces(y0_).wall > cap_->law.resistance(0, CapCoupling::stick_rate);
   }
+  for (double& tol : ode_.abs_tol) tol *= options.abs_tol_scale;
 
   // Fixed-rate samples for the CFC filter (and the history).
   dt_ = 1.0 / options.sample_rate_hz;

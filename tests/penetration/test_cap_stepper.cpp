@@ -10,9 +10,9 @@
 // 45-90 deg, the default sand's derived law with its static strength R and its linear rate
 // term C each on and off, stop velocities 2.5 m/s and 0 (at rest: only with R > 0).
 // Required at the default rel_tol 1e-9: depth, path, soil work and cap energy within 1e-7
-// relative of the reference (floors 1e-12 m, 1e-9 J: a cap left intact has E_cap 0 in
-// both), energy balance within 1e-7, the same stop reason, stud contact and zone count
-// crushed. The worst case is printed.
+// relative of the reference (floors 1e-12 m, 1e-12 of the impact energy: a cap left intact
+// has E_cap 0 in both), energy balance within 1e-7, the same stop reason, stud contact and
+// zone count crushed. The worst case is printed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
